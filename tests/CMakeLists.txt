@@ -1,0 +1,13 @@
+# One GoogleTest program per module: tests/test_<module>.cpp.
+include(GoogleTest)
+file(GLOB BBFEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${BBFEM_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE bbfem::bbfem GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    BBFEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    BBFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BBFEM_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,139 @@
+// Assembly into the fixed CSC pattern against a dense reference, DOF
+// elimination, boundary faces and body forces.
+#include "boundary.hpp"
+#include "model.hpp"
+
+#include <gtest/gtest.h>
+
+namespace bbfem {
+namespace {
+
+/// Dense global K over all DOFs by summing element matrices, the obvious way.
+Eigen::MatrixXd dense_stiffness(const Model& m) {
+  const int n = 3 * m.space.num_control_points();
+  const int N = m.space.nodes_per_element;
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n);
+  for (int e = 0; e < m.mesh.num_tets(); ++e) {
+    const Eigen::MatrixXd Ke = element_stiffness(m, e);
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j)
+        K.block<3, 3>(3 * m.space.nodes(e)[i], 3 * m.space.nodes(e)[j]) += Ke.block<3, 3>(3 * i, 3 * j);
+  }
+  return K;
+}
+
+class Assembly : public ::testing::TestWithParam<int> {};
+
+TEST_P(Assembly, MatchesDenseSumWithPartiallyClampedNodes) {
+  const int degree = GetParam();
+  FixedSpec wall;  // fully clamped face
+  wall.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 2, 2)};
+  FixedSpec sym;  // only z on the bottom face: rows with 1 or 2 free components
+  sym.box = {Vec3(-1, -1, -1e-9), Vec3(2, 2, 1e-9)};
+  sym.components = {false, false, true};
+  FixedSpec line;  // x and y on one edge line
+  line.box = {Vec3(-1, -1e-9, -1), Vec3(2, 1e-9, 1e-9)};
+  line.components = {true, true, false};
+  const Model m = make_model(box_mesh(Vec3(1, 0.7, 0.4), {3, 2, 2}), degree, MaterialSpec{}, {wall, sym, line});
+  CscMatrix K;
+  assemble_stiffness(m, K);
+  const Eigen::MatrixXd ref = dense_stiffness(m);
+  std::vector<int> free;
+  for (std::size_t i = 0; i < m.dofs.free_index.size(); ++i)
+    if (m.dofs.free_index[i] >= 0) free.push_back(static_cast<int>(i));
+  ASSERT_EQ(static_cast<int>(free.size()), K.n);
+  ASSERT_LT(K.n, static_cast<int>(m.dofs.free_index.size()));
+  for (int c = 0; c < K.n; ++c) {
+    for (int k = K.col_start[c] + 1; k < K.col_start[c + 1]; ++k) ASSERT_LT(K.row_index[k - 1], K.row_index[k]);
+  }
+  const Eigen::MatrixXd Kd = K.to_dense();
+  double scale = ref.cwiseAbs().maxCoeff(), err = 0;
+  for (int a = 0; a < K.n; ++a)
+    for (int b = 0; b < K.n; ++b) err = std::max(err, std::abs(Kd(a, b) - ref(free[a], free[b])));
+  EXPECT_LT(err, 1e-14 * scale);
+  // Every pattern entry couples two nodes of a common element: the pattern
+  // has no entry that the dense sum cannot reach, except exact cancellations.
+  EXPECT_EQ(K.nonzeros(), static_cast<int>(K.values.size()));
+}
+
+TEST_P(Assembly, MassTotalsRhoVolumePerComponent) {
+  const int degree = GetParam();
+  MaterialSpec mat;
+  mat.density = 7.5;
+  const Model m = make_model(box_mesh(Vec3(1, 0.7, 0.4), {3, 2, 2}), degree, mat, {});
+  CscMatrix M;
+  assemble_mass(m, M);
+  double total = 0;
+  for (double v : M.values) total += v;
+  EXPECT_NEAR(total, 3 * 7.5 * 0.28, 1e-12);
+  const Eigen::VectorXd g = gravity_load(m, Eigen::Vector3d(0, 0, -9.81));
+  double fz = 0;
+  for (int n = 0; n < m.space.num_control_points(); ++n) fz += g[3 * n + 2];
+  EXPECT_NEAR(fz, -9.81 * 7.5 * 0.28, 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Degrees, Assembly, ::testing::Values(1, 2));
+
+TEST(Model, RegionsOverrideMaterialByCentroid) {
+  MaterialSpec mat;
+  mat.young = 1e6;
+  MaterialRegion stiff;
+  stiff.box = {Vec3(0.5, -1, -1), Vec3(2, 2, 2)};
+  stiff.young = 1e9;
+  stiff.density = 5;
+  mat.regions.push_back(stiff);
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {2, 1, 1}), 2, mat, {});
+  const Lame soft = lame_from_young_poisson(1e6, mat.poisson), hard = lame_from_young_poisson(1e9, mat.poisson);
+  for (int e = 0; e < m.mesh.num_tets(); ++e) {
+    double cx = 0;
+    for (int v : m.mesh.tets[e]) cx += m.mesh.vertices[v].x() / 4;
+    const bool right = cx > 0.5;
+    EXPECT_DOUBLE_EQ(m.elements[e].lame.mu, right ? hard.mu : soft.mu);
+    EXPECT_DOUBLE_EQ(m.elements[e].density, right ? 5 : mat.density);
+  }
+}
+
+TEST(Model, EmptyFixedRegionIsAnError) {
+  FixedSpec f;
+  f.box = {Vec3(5, 5, 5), Vec3(6, 6, 6)};
+  try {
+    make_model(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 2, MaterialSpec{}, {FixedSpec{}, f}, "s.json");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("s.json: fixed[1]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BoundaryFaces, BoxHasTwoTrianglesPerCellFace) {
+  const TetMesh m = box_mesh(Vec3(1, 1, 1), {3, 2, 4});
+  EXPECT_EQ(boundary_faces(m).size(), 2u * 2 * (3 * 2 + 2 * 4 + 3 * 4));
+}
+
+TEST(BoxMesh, ConformingAndPositive) {
+  const TetMesh m = box_mesh(Vec3(2, 1, 0.5), {4, 3, 2});
+  EXPECT_NO_THROW(validate_mesh(m, "box"));
+  double v = 0;
+  for (int t = 0; t < m.num_tets(); ++t) v += tet_volume(m, t);
+  EXPECT_NEAR(v, 1.0, 1e-14);
+  // Conformity: every interior face is shared by exactly two tets, so the
+  // boundary faces are just those of the box surface.
+  EXPECT_EQ(boundary_faces(m).size(), 2u * 2 * (4 * 3 + 3 * 2 + 4 * 2));
+}
+
+TEST(BBSpace, EdgeControlPointsAtMidpointsAndShared) {
+  const TetMesh mesh = box_mesh(Vec3(1, 1, 1), {2, 2, 2});
+  const BBSpace s = make_bb_space(mesh, 2);
+  // Euler: V - E + F - T = 1 for a ball.
+  const int T = mesh.num_tets(), V = mesh.num_vertices(), E = static_cast<int>(s.edges.size());
+  const int F = (4 * T + static_cast<int>(boundary_faces(mesh).size())) / 2;
+  EXPECT_EQ(V - E + F - T, 1);
+  EXPECT_EQ(s.num_control_points(), V + E);
+  for (int e = 0; e < T; ++e)
+    for (int k = 0; k < 6; ++k) {
+      const Vec3 mid = 0.5 * (mesh.vertices[mesh.tets[e][kTetEdges[k][0]]] + mesh.vertices[mesh.tets[e][kTetEdges[k][1]]]);
+      EXPECT_LT((s.rest_positions[s.nodes(e)[4 + k]] - mid).norm(), 1e-15);
+    }
+}
+
+}  // namespace
+}  // namespace bbfem
