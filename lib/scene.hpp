@@ -118,6 +118,15 @@ struct Scene {
 /// validation; a value is parsed as JSON, and taken as a string if that
 /// fails. Throws std::runtime_error with a message naming the file and the
 /// key (as a dotted path such as `material.young`) on any problem.
+///
+/// Messages are one line:
+///   `<source>: <key path>: <problem>`    e.g. `a.json: fixed[1].components: ...`
+///   `<source>:<line>:<col>: invalid JSON: <reason>`
+///   `<source>: cannot open scene file`
+///   `--set '<text>': <problem>`          (a malformed override; no file named)
+/// Key paths use `.` for members and `[N]` for array elements, as in --set.
+/// Relative mesh paths are resolved against the scene file's folder and
+/// lexically normalized; the mesh file itself is not opened here.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// The same from JSON text; `source` names it in messages and relative mesh

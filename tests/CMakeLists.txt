@@ -11,3 +11,8 @@ foreach(src ${BBFEM_TEST_SOURCES})
     BBFEM_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# Scene-level tests run the bbfem program itself.
+if(TARGET bbfem_cli AND TARGET test_cli)
+  add_dependencies(test_cli bbfem_cli)
+endif()

@@ -1,0 +1,34 @@
+// Everything a scene needs before the first step, checked before any output
+// is written: the mesh, the model, the loads and the probe locations.
+#pragma once
+
+#include "boundary.hpp"
+#include "model.hpp"
+#include "probe.hpp"
+#include "scene.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace bbfem::cli {
+
+struct Problem {
+  Scene scene;
+  Model model;
+  /// External loads over all DOFs: body force of gravity and face tractions,
+  /// kept apart so energies can be split.
+  Eigen::VectorXd gravity_force;  // zero-sized when the scene has no gravity
+  Eigen::VectorXd traction_force; // zero-sized when the scene has no loads
+  std::vector<ProbeLocation> probes;
+  double seconds_setup = 0;
+};
+
+/// Reads the mesh (box, file), builds the model and loads, locates the
+/// probes. Throws naming the scene key or the file on any bad input.
+Problem set_up(const Scene& scene);
+
+/// Total external load over the free DOFs.
+Eigen::VectorXd external_load(const Problem& problem);
+
+}  // namespace bbfem::cli
