@@ -27,7 +27,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(KLU REQUIRED)
 
+add_subdirectory(materials)
 add_subdirectory(lib)
+add_subdirectory(integrators)
 
 if(BBFEM_BUILD_EXAMPLES)
   add_subdirectory(examples)
@@ -44,11 +46,11 @@ endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS bbfem EXPORT bbfemTargets
+install(TARGETS bbfem bbfem_materials bbfem_integrators EXPORT bbfemTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY lib/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bbfem FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY lib/ materials/ integrators/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bbfem FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT bbfemTargets NAMESPACE bbfem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bbfem)
 configure_package_config_file(cmake/bbfemConfig.cmake.in
   ${PROJECT_BINARY_DIR}/bbfemConfig.cmake

@@ -625,17 +625,20 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 void check_supported(const Scene& s) {
   const IntegratorSpec& in = s.integrator;
   if (s.mesh.kind == MeshSpec::Kind::surface) unsupported(s, "mesh.surface", "surface meshing");
-  if (in.method != Method::static_solve)
+  if (in.method == Method::ida || in.method == Method::arkode)
     unsupported(s, "integrator.method", "'" + name_of(kMethods, in.method) + "'");
+  if (in.method != Method::static_solve) return;
   if (s.material.model != Model::linear)
-    unsupported(s, "material.model", "'" + name_of(kModels, s.material.model) + "'");
-  if (s.damping_mass != 0) unsupported(s, "damping.mass", "damping");
-  if (s.damping_stiffness != 0) unsupported(s, "damping.stiffness", "damping");
+    unsupported(s, "material.model", "a static solve with '" + name_of(kModels, s.material.model) + "'");
+  // What only a time-dependent run uses is an error rather than ignored.
+  const auto not_static = [&](const std::string& key) {
+    throw std::runtime_error(s.source + ": " + key + ": does not apply to method 'static'");
+  };
+  if (s.damping_mass != 0) not_static("damping.mass");
+  if (s.damping_stiffness != 0) not_static("damping.stiffness");
   const auto& angular = s.initial.angular_velocity;
-  if (!s.initial.velocity.isZero(0) || (angular && !angular->isZero(0)))
-    unsupported(s, "initial.velocity", "an initial velocity");
-  if (s.initial.scale != Eigen::Vector3d::Ones())
-    unsupported(s, "initial.scale", "an initial scale other than [1, 1, 1]");
+  if (!s.initial.velocity.isZero(0) || (angular && !angular->isZero(0))) not_static("initial.velocity");
+  if (s.initial.scale != Eigen::Vector3d::Ones()) not_static("initial.scale");
 }
 
 }  // namespace bbfem

@@ -457,21 +457,23 @@ TEST(Scene, CheckSupportedNamesWhatIsMissing) {
             "a.json: mesh.surface: surface meshing is not supported yet");
   EXPECT_EQ(support_error(with(R"("integrator": {"method": "ida"})")),
             "a.json: integrator.method: 'ida' is not supported yet");
-  EXPECT_EQ(support_error(with(R"("integrator": {"method": "implicit-euler"})")),
-            "a.json: integrator.method: 'implicit-euler' is not supported yet");
   EXPECT_EQ(support_error(with(R"("integrator": {"method": "arkode"})")),
             "a.json: integrator.method: 'arkode' is not supported yet");
+  EXPECT_EQ(support_error(with(R"("integrator": {"method": "implicit-euler"}, "material": {"model": "corotational"},
+                                 "damping": {"mass": 0.1}, "initial": {"scale": [1, 1, -1]})")),
+            "");
   EXPECT_EQ(support_error(with(R"("material": {"model": "corotational"})")),
-            "a.json: material.model: 'corotational' is not supported yet");
-  EXPECT_EQ(support_error(with(R"("damping": {"mass": 0.1})")), "a.json: damping.mass: damping is not supported yet");
+            "a.json: material.model: a static solve with 'corotational' is not supported yet");
+  // What only a dynamic run uses is refused by a static one, naming the key.
+  EXPECT_EQ(support_error(with(R"("damping": {"mass": 0.1})")), "a.json: damping.mass: does not apply to method 'static'");
   EXPECT_EQ(support_error(with(R"("damping": {"stiffness": 0.1})")),
-            "a.json: damping.stiffness: damping is not supported yet");
+            "a.json: damping.stiffness: does not apply to method 'static'");
   EXPECT_EQ(support_error(with(R"("initial": {"velocity": [0, 0, 1]})")),
-            "a.json: initial.velocity: an initial velocity is not supported yet");
+            "a.json: initial.velocity: does not apply to method 'static'");
   EXPECT_EQ(support_error(with(R"("initial": {"velocity": {"angular": [0, 0, 1]}})")),
-            "a.json: initial.velocity: an initial velocity is not supported yet");
+            "a.json: initial.velocity: does not apply to method 'static'");
   EXPECT_EQ(support_error(with(R"("initial": {"scale": [1, 1, -1]})")),
-            "a.json: initial.scale: an initial scale other than [1, 1, 1] is not supported yet");
+            "a.json: initial.scale: does not apply to method 'static'");
   // A static run ignores time, and zero damping or a zero velocity is no damping or velocity.
   EXPECT_EQ(support_error(with(R"("time": {"end": 5}, "damping": {"mass": 0}, "initial": {"velocity": [0, 0, 0]})")),
             "");

@@ -5,6 +5,7 @@
 // Every error a user can cause ends the program with status 1 and one line
 // on stderr naming the file, line or key; nothing is written before the
 // scene, the mesh and the probes have all been checked.
+#include "run_dynamic.hpp"
 #include "run_static.hpp"
 #include "scene.hpp"
 #include "scene_setup.hpp"
@@ -42,6 +43,7 @@ int run(const std::vector<std::string>& args) {
   const bbfem::cli::Problem problem = bbfem::cli::set_up(scene);
   switch (scene.integrator.method) {
     case bbfem::IntegratorSpec::Method::static_solve: bbfem::cli::run_static(problem, out_dir); break;
+    case bbfem::IntegratorSpec::Method::implicit_euler: bbfem::cli::run_dynamic(problem, out_dir); break;
     default: throw std::runtime_error(scene.source + ": integrator.method: not supported yet");
   }
   return 0;

@@ -3,6 +3,8 @@
 #include "mesh_io.hpp"
 #include "timer.hpp"
 
+#include <Eigen/Geometry>
+
 #include <sstream>
 #include <stdexcept>
 
@@ -17,6 +19,28 @@ TetMesh read_scene_mesh(const Scene& scene) {
     case MeshSpec::Kind::surface: break;
   }
   throw std::runtime_error(scene.source + ": mesh.surface: surface meshing is not supported yet");
+}
+void set_initial_state(Problem& p) {
+  const InitialSpec& init = p.scene.initial;
+  const Model& m = p.model;
+  Vec3 centroid = Vec3::Zero();
+  double volume = 0;
+  for (int e = 0; e < m.mesh.num_tets(); ++e) {
+    Vec3 c = Vec3::Zero();
+    for (int v : m.mesh.tets[e]) c += m.mesh.vertices[v] / 4;
+    centroid += m.elements[e].geometry.volume * c;
+    volume += m.elements[e].geometry.volume;
+  }
+  centroid /= volume;
+  const int nn = m.space.num_control_points();
+  Eigen::VectorXd u(3 * nn), v(3 * nn);
+  for (int n = 0; n < nn; ++n) {
+    const Vec3 r = m.space.rest_positions[n] - centroid;
+    u.segment<3>(3 * n) = init.scale.cwiseProduct(r) - r;
+    v.segment<3>(3 * n) = init.angular_velocity ? Vec3(init.angular_velocity->cross(r)) : init.velocity;
+  }
+  p.u0 = restrict_to_free(m, u);
+  p.v0 = restrict_to_free(m, v);
 }
 }  // namespace
 
@@ -47,6 +71,7 @@ Problem set_up(const Scene& scene) {
     }
     p.probes.push_back(*at);
   }
+  set_initial_state(p);
   p.seconds_setup = timer.seconds();
   return p;
 }

@@ -21,6 +21,11 @@ struct Problem {
   Eigen::VectorXd gravity_force;  // zero-sized when the scene has no gravity
   Eigen::VectorXd traction_force; // zero-sized when the scene has no loads
   std::vector<ProbeLocation> probes;
+  /// Initial state over the free DOFs: initial.scale applied to the rest
+  /// shape about its centroid, and initial.velocity (uniform, or angular
+  /// about the centroid). Both maps are affine, so evaluating them at the
+  /// control points' rest positions gives the exact BB coefficients.
+  Eigen::VectorXd u0, v0;
   double seconds_setup = 0;
 };
 

@@ -1,0 +1,7 @@
+# Google Benchmark programs. bench_assembly: element matrices, global
+# assembly and the pattern build on a ~50k-tet P2 box, and KLU
+# analyse / factor / refactor / solve on ~1k- and ~4k-tet P2 boxes.
+# Select with --benchmark_filter (e.g. 'Element|Assemble|Pattern' or 'Klu').
+add_executable(bench_assembly bench_assembly.cpp)
+target_link_libraries(bench_assembly PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_assembly PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

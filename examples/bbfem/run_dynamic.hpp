@@ -1,0 +1,15 @@
+// Time-dependent scenes: the loop over output times shared by every
+// integrator, with progress on stderr and the output folder.
+#pragma once
+
+#include "scene_setup.hpp"
+
+#include <string>
+
+namespace bbfem::cli {
+
+/// Runs integrator.method (implicit-euler) from t = 0 to time.end, writing
+/// at every time.output_every.
+void run_dynamic(const Problem& problem, const std::string& out_dir);
+
+}  // namespace bbfem::cli

@@ -1,0 +1,205 @@
+#include "mechanical_system.hpp"
+
+#include "timer.hpp"
+
+#include <stdexcept>
+
+namespace bbfem {
+
+namespace {
+template <int P>
+constexpr int kN = kNodes<P>;
+}
+
+struct MechanicalSystem::Rest {
+  std::vector<ElementRest<4>> p1;
+  std::vector<ElementRest<10>> p2;
+  std::unique_ptr<Material<4>> material1;
+  std::unique_ptr<Material<10>> material2;
+
+  template <int P>
+  std::vector<ElementRest<kN<P>>>& elements() {
+    if constexpr (P == 1) return p1; else return p2;
+  }
+  template <int P>
+  const Material<kN<P>>& material() const {
+    if constexpr (P == 1) return *material1; else return *material2;
+  }
+};
+
+namespace {
+template <typename F>
+decltype(auto) with_degree(int degree, F&& f) {
+  if (degree == 1) return f(std::integral_constant<int, 1>{});
+  return f(std::integral_constant<int, 2>{});
+}
+
+template <int N>
+std::unique_ptr<Material<N>> make_material(const MechanicalOptions& o) {
+  if (o.model == MaterialSpec::Model::corotational)
+    return std::make_unique<CorotationalMaterial<N>>(o.corotation);
+  return std::make_unique<LinearMaterial<N>>();
+}
+
+/// Positions X + u of element e's nodes; u holds all DOFs.
+template <int N>
+NodeVector<N> element_positions(const Model& m, int e, const NodeVector<N>& X, const Eigen::VectorXd& u_full) {
+  NodeVector<N> x = X;
+  const int* nodes = m.space.nodes(e);
+  for (int i = 0; i < N; ++i) x.template segment<3>(3 * i) += u_full.segment<3>(3 * nodes[i]);
+  return x;
+}
+}  // namespace
+
+MechanicalSystem::MechanicalSystem(const Model& model, const MechanicalOptions& options, Eigen::VectorXd f_ext)
+    : model_(model), options_(options), f_ext_(std::move(f_ext)), rest_(std::make_unique<Rest>()) {
+  if (f_ext_.size() != model.num_free())
+    throw std::invalid_argument("MechanicalSystem: external force has the wrong size");
+  assemble_mass(model, M_);
+  if (is_linear() || options.damping_stiffness != 0) assemble_stiffness(model, K_rest_);
+  if (has_damping()) {
+    damping_values_.assign(M_.values.size(), 0.0);
+    for (std::size_t k = 0; k < M_.values.size(); ++k)
+      damping_values_[k] = options.damping_mass * M_.values[k] +
+                           (options.damping_stiffness != 0 ? options.damping_stiffness * K_rest_.values[k] : 0.0);
+  }
+  if (is_linear()) return;  // f = K_rest u: no element-wise data needed
+  with_degree(model.degree(), [&](auto P) {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    auto& rest = rest_->elements<p>();
+    rest.resize(model.mesh.num_tets());
+    for (int e = 0; e < model.mesh.num_tets(); ++e) {
+      const ElementData& d = model.elements[e];
+      rest[e].K0 = stiffness_matrix<p>(d.geometry, d.lame);
+      for (int i = 0; i < N; ++i) rest[e].X.template segment<3>(3 * i) = model.space.rest_positions[model.space.nodes(e)[i]];
+      rest[e].grad_lambda = d.geometry.grad_lambda;
+    }
+    if constexpr (p == 1) rest_->material1 = make_material<4>(options); else rest_->material2 = make_material<10>(options);
+  });
+}
+
+MechanicalSystem::~MechanicalSystem() = default;
+
+void MechanicalSystem::damping_times(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  out.setZero(size());
+  if (!has_damping()) return;
+  for (int c = 0; c < M_.n; ++c)
+    for (int k = M_.col_start[c]; k < M_.col_start[c + 1]; ++k) out[M_.row_index[k]] += damping_values_[k] * v[c];
+}
+
+template <int P>
+void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K) {
+  constexpr int N = kN<P>;
+  const auto& rest = rest_->elements<P>();
+  const Material<N>& material = rest_->material<P>();
+  const Eigen::VectorXd u_full = expand_from_free(model_, u);
+  f.setZero(size());
+  if (K) *K = model_.pattern;
+  NodeVector<N> fe;
+  NodeMatrix<N> Ke;
+  int svd = 0, inverted = 0, fallbacks = 0;
+  double t_kernel = 0, t_scatter = 0;
+  for (int e = 0; e < model_.mesh.num_tets(); ++e) {
+    Timer timer;
+    const NodeVector<N> x = element_positions<N>(model_, e, rest[e].X, u_full);
+    const MaterialEvaluation ev = material.force(rest[e], x, fe, K ? &Ke : nullptr);
+    t_kernel += timer.seconds();
+    timer.reset();
+    svd += ev.used_svd;
+    inverted += ev.det_F <= 0;
+    fallbacks += ev.tangent_fallback;
+    const int* nodes = model_.space.nodes(e);
+    for (int i = 0; i < N; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const int dof = model_.dofs(nodes[i], a);
+        if (dof >= 0) f[dof] += fe[3 * i + a];
+      }
+    if (K) scatter_add(model_.space, model_.dofs, model_.scatter, e, Ke, 1.0, *K);
+    t_scatter += timer.seconds();
+  }
+  if (!f.allFinite()) throw std::domain_error("internal force is not finite");
+  ++counters_.force_evaluations;
+  if (K) ++counters_.tangent_evaluations;
+  if (material.rotates()) ++counters_.rotation_updates;
+  counters_.svd_fallbacks += svd;
+  counters_.tangent_fallbacks += fallbacks;
+  counters_.last_svd_fallbacks = svd;
+  counters_.last_inverted = inverted;
+  counters_.seconds_forces += t_kernel;
+  counters_.seconds_assembly += t_scatter;
+}
+
+void MechanicalSystem::internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f) {
+  if (is_linear()) {
+    Timer timer;
+    K_rest_.multiply(u, f);
+    ++counters_.force_evaluations;
+    counters_.seconds_assembly += timer.seconds();
+    return;
+  }
+  with_degree(model_.degree(), [&](auto P) { evaluate<decltype(P)::value>(u, f, nullptr); });
+}
+
+void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K) {
+  if (is_linear()) {
+    internal_force(u, f);
+    K = K_rest_;
+    ++counters_.tangent_evaluations;
+    return;
+  }
+  with_degree(model_.degree(), [&](auto P) { evaluate<decltype(P)::value>(u, f, &K); });
+}
+
+void MechanicalSystem::effective_matrix(double aM, double aD, double aK, const CscMatrix& K, CscMatrix& A) const {
+  if (A.values.size() != M_.values.size()) A = model_.pattern;
+  const bool damped = has_damping() && aD != 0;
+  for (std::size_t k = 0; k < A.values.size(); ++k)
+    A.values[k] = aM * M_.values[k] + aK * K.values[k] + (damped ? aD * damping_values_[k] : 0.0);
+}
+
+void MechanicalSystem::residual(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                                Eigen::VectorXd& r) {
+  internal_force(u, r);
+  M_.multiply_add(1.0, a, r);
+  if (has_damping()) {
+    Eigen::VectorXd dv;
+    damping_times(v, dv);
+    r += dv;
+  }
+  r -= f_ext_;
+}
+
+double MechanicalSystem::kinetic_energy(const Eigen::VectorXd& v) const {
+  Eigen::VectorXd Mv;
+  M_.multiply(v, Mv);
+  return 0.5 * v.dot(Mv);
+}
+
+double MechanicalSystem::elastic_energy(const Eigen::VectorXd& u) const {
+  if (is_linear()) {
+    Eigen::VectorXd Ku;
+    K_rest_.multiply(u, Ku);
+    return 0.5 * u.dot(Ku);
+  }
+  const Eigen::VectorXd u_full = expand_from_free(model_, u);
+  return with_degree(model_.degree(), [&](auto P) {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    const auto& rest = rest_->elements<p>();
+    double energy = 0;
+    for (int e = 0; e < model_.mesh.num_tets(); ++e)
+      energy += rest_->material<p>().energy(rest[e], element_positions<N>(model_, e, rest[e].X, u_full));
+    return energy;
+  });
+}
+
+std::vector<double> MechanicalSystem::det_F(const Eigen::VectorXd& u) const {
+  const Eigen::VectorXd u_full = expand_from_free(model_, u);
+  std::vector<double> out(model_.mesh.num_tets());
+  for (int e = 0; e < model_.mesh.num_tets(); ++e)
+    out[e] = corner_deformation_gradient(model_, e, u_full).determinant();
+  return out;
+}
+
+}  // namespace bbfem

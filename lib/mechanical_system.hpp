@@ -1,0 +1,99 @@
+// The semi-discrete equations of motion over the free DOFs,
+//   M a + D v + f(u) = f_ext,
+// with Rayleigh damping D = alpha M + beta K_rest only when asked for, and
+// the one effective matrix every integrator's Newton matrix reduces to,
+//   A = alpha_M M + alpha_D D + alpha_K K(u),
+// filled into the model's fixed CSC pattern.
+#pragma once
+
+#include "material.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <vector>
+
+namespace bbfem {
+
+struct MechanicalOptions {
+  MaterialSpec::Model model = MaterialSpec::Model::linear;
+  CorotationOptions corotation;
+  double damping_mass = 0;       // alpha
+  double damping_stiffness = 0;  // beta
+};
+
+/// Counters of the work done on the system, cumulative over its life.
+struct MechanicalCounters {
+  long force_evaluations = 0;    // f(u), with or without tangent
+  long tangent_evaluations = 0;  // K(u)
+  long rotation_updates = 0;     // evaluations that refreshed every element rotation
+  long svd_fallbacks = 0;        // element evaluations that needed the SVD
+  long tangent_fallbacks = 0;    // exact tangents replaced by warped ones
+  int last_svd_fallbacks = 0;    // in the latest evaluation
+  int last_inverted = 0;         // elements with det F <= 0 in the latest evaluation
+  double seconds_forces = 0;     // element forces, tangents and rotations
+  double seconds_assembly = 0;   // scattering into the global vector / matrix
+};
+
+class MechanicalSystem {
+ public:
+  /// f_ext: external load over the free DOFs (constant in time).
+  MechanicalSystem(const Model& model, const MechanicalOptions& options, Eigen::VectorXd f_ext);
+  ~MechanicalSystem();
+  MechanicalSystem(const MechanicalSystem&) = delete;
+  MechanicalSystem& operator=(const MechanicalSystem&) = delete;
+
+  int size() const { return model_.num_free(); }
+  const Model& model() const { return model_; }
+  const MechanicalOptions& options() const { return options_; }
+  bool has_damping() const { return options_.damping_mass != 0 || options_.damping_stiffness != 0; }
+  /// Whether the internal force is linear in u (so K never changes).
+  bool is_linear() const { return options_.model == MaterialSpec::Model::linear; }
+
+  const CscMatrix& mass() const { return M_; }
+  /// out = D v (zero without damping).
+  void damping_times(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+  const Eigen::VectorXd& external_force() const { return f_ext_; }
+
+  /// Internal force f(u). Refreshes the element rotations of a rotating material.
+  void internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f);
+  /// f(u) and its tangent K = df/du in the model's pattern.
+  void internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K);
+
+  /// A = alpha_M M + alpha_D D + alpha_K K, with K from
+  /// internal_force_and_tangent; A takes the model's pattern.
+  void effective_matrix(double alpha_M, double alpha_D, double alpha_K, const CscMatrix& K,
+                        CscMatrix& A) const;
+
+  /// r = M a + D v + f(u) - f_ext.
+  void residual(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                Eigen::VectorXd& r);
+
+  double kinetic_energy(const Eigen::VectorXd& v) const;
+  /// Elastic energy of the material at u: 1/2 u.K u (linear) or
+  /// sum_e 1/2 (R^T x - X).K0 (R^T x - X) (corotational).
+  double elastic_energy(const Eigen::VectorXd& u) const;
+
+  /// det F of every element's corner deformation at u (free DOFs).
+  std::vector<double> det_F(const Eigen::VectorXd& u) const;
+
+  const MechanicalCounters& counters() const { return counters_; }
+
+ private:
+  template <int P>
+  void evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K);
+
+  const Model& model_;
+  MechanicalOptions options_;
+  Eigen::VectorXd f_ext_;
+  CscMatrix M_;
+  CscMatrix K_rest_;  // assembled only when needed: linear material or stiffness damping
+  std::vector<double> damping_values_;  // D in the pattern, or empty
+  struct Rest;      // per-element rest data for the element-wise materials
+  std::unique_ptr<Rest> rest_;
+  MechanicalCounters counters_;
+};
+
+}  // namespace bbfem

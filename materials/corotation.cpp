@@ -1,0 +1,263 @@
+// Corotational element force and tangent; see corotation.hpp.
+//
+// Sources:
+// - M. Müller, M. Gross, "Interactive virtual materials", Graphics Interface
+//   2004: the corotated force f = R K0 (R^T x - X) and warped stiffness
+//   R K0 R^T.
+// - J. Mezger, B. Thomaszewski, S. Pabst, W. Straßer, "Interactive
+//   physically-based shape editing", Computer Aided Geometric Design 26(6),
+//   2009 (SPM 2008): corotated quadratic tetrahedra, one rotation per
+//   integration point.
+// - J. Barbic, "Exact corotational linear FEM stiffness matrix", technical
+//   report, USC 2012: the dR/dx terms of the exact tangent.
+// - G. Irving, J. Teran, R. Fedkiw, "Invertible finite elements for robust
+//   simulation of large deformation", SCA 2004, §5: rotation of an inverted
+//   element from the SVD with the smallest singular value negated.
+// - N. J. Higham, "Computing the polar decomposition — with applications",
+//   SIAM J. Sci. Stat. Comput. 7(4), 1986, and "Functions of Matrices",
+//   SIAM 2008, ch. 8: Newton's iteration X <- (g X + X^{-T}/g)/2 with the
+//   determinant scaling g = |det X|^{-1/n} and the stopping test for a
+//   quadratically convergent iteration.
+//
+// One rotation per element, from the corner (linear) part of the field.
+// Mezger et al. rotate every integration point of a quadratic element. Here
+// one R per element, taken from F of the corner control points, is enough:
+// (1) at element scale the rotation field of a quadratic element is
+//     dominated by its linear part; the quadratic part changes R across the
+//     element only by O(h |grad F|), which mesh refinement drives to zero;
+// (2) rigid motions are reproduced exactly: a rigidly moved element
+//     x_i = Q X_i + t (edge control points included) has corner gradient
+//     F = Q exactly, so R = Q, R^T x - X = Q^T t is a translation, and
+//     K0 annihilates it: zero force, zero energy, no ghost forces;
+// (3) the element force stays a single product with the precomputed K0
+//     (no per-point stiffness re-integration), and the exact tangent only
+//     involves the 12 corner DOFs.
+// The price is that for N = 10 the force is not exactly the gradient of
+// E = 1/2 u^T K0 u (u = R^T x - X): dE/dx - f = -sum_j (dR/dx_j terms)
+//   = -(e_j . W^T tau), tau = sum_i z_i x (K0 u)_i, z_i = R^T x_i,
+// the torque of the corotated internal forces. K0 kills rigid rotations
+// about X, so tau = sum_i u_i x (K0 u)_i. For P1, u is linear with the
+// symmetric gradient S - I (polar!) and for an isotropic K0 the stress
+// commutes with it, so tau = 0 and f = dE/dx exactly. For P2, u also has a
+// quadratic part whose gradient is not symmetric, so tau = O(|u|^2) != 0:
+// the mismatch is second order in the deformation (first order relative to
+// the force). The tests measure it.
+
+#include "corotation.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+
+namespace bbfem {
+
+namespace {
+
+/// [v]x with [v]x a = v x a.
+inline Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+/// Cofactor matrix cof(A) = det(A) A^{-T}: its columns are a1 x a2, a2 x a0,
+/// a0 x a1 for the columns a_k of A, and det A = a0 . (a1 x a2).
+inline Eigen::Matrix3d cofactor(const Eigen::Matrix3d& A) {
+  Eigen::Matrix3d C;
+  C.col(0) = A.col(1).cross(A.col(2));
+  C.col(1) = A.col(2).cross(A.col(0));
+  C.col(2) = A.col(0).cross(A.col(1));
+  return C;
+}
+
+Rotation rotation_by_svd(const Eigen::Matrix3d& F) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU();
+  const Eigen::Matrix3d& V = svd.matrixV();
+  Eigen::Vector3d sigma = svd.singularValues();  // decreasing, >= 0
+  // Irving et al. 2004, §5: if U V^T is a reflection, negate the smallest
+  // singular value and the matching column of U, so R = U V^T is a proper
+  // rotation and F = U Sigma V^T still holds.
+  if (U.determinant() * V.determinant() < 0) {
+    U.col(2) = -U.col(2);
+    sigma(2) = -sigma(2);
+  }
+  Rotation r;
+  r.R = U * V.transpose();
+  // S = R^T F = V Sigma V^T, formed so that it is symmetric by construction.
+  r.S = V * sigma.asDiagonal() * V.transpose();
+  r.used_svd = true;
+  return r;
+}
+
+}  // namespace
+
+Eigen::Matrix3d corner_deformation_gradient(const Eigen::Matrix<double, 3, 4>& x,
+                                            const Eigen::Matrix<double, 4, 3>& grad_lambda) {
+  return x * grad_lambda;
+}
+
+Rotation rotation_of(const Eigen::Matrix3d& F, double threshold) {
+  const double det_F = F.determinant();
+  if (!(det_F > threshold) || !(det_F > 0)) return rotation_by_svd(F);
+
+  // Higham's Newton iteration for the orthogonal polar factor,
+  //   X_{k+1} = (g_k X_k + X_k^{-T} / g_k) / 2,  g_k = |det X_k|^{-1/3},
+  // which converges quadratically (after a few scaled steps) to the polar
+  // factor of any nonsingular F; for det F > 0 that factor is a rotation.
+  // Stopping test for a quadratically convergent iteration (Higham 2008,
+  // ch. 8): near the limit ||X_{k+1} - U|| ~ ||X_k - U||^2 / 2 and
+  // ||X_k - U|| ~ ||X_{k+1} - X_k||, so once the step is below
+  // sqrt(2 tol) relative, X_{k+1} is accurate to ~tol = 1e-15. One more
+  // step then takes it to round-off (measured: ||R^T R - I||_F <= 7e-16
+  // instead of <= 2e-15 without it), at the price of 1 iteration of ~7, and
+  // the loop ends without relying on a step ever falling below round-off.
+  constexpr double kTol = 1e-15;
+  const double step_tol = std::sqrt(2 * kTol);
+  constexpr int kMaxIterations = 30;
+  Eigen::Matrix3d X = F;
+  bool converged = false;
+  for (int it = 0; it < kMaxIterations; ++it) {
+    const Eigen::Matrix3d C = cofactor(X);
+    const double det = X.col(0).dot(C.col(0));
+    if (!(std::abs(det) > 0) || !std::isfinite(det)) break;
+    const double g = 1.0 / std::cbrt(std::abs(det));
+    const Eigen::Matrix3d next = 0.5 * (g * X + C / (g * det));  // X^{-T} = C / det
+    const double step = (next - X).norm();
+    X = next;
+    if (converged) {
+      Rotation r;
+      r.R = X;
+      const Eigen::Matrix3d S = X.transpose() * F;
+      r.S = 0.5 * (S + S.transpose());
+      return r;
+    }
+    converged = step <= step_tol * X.norm();
+  }
+  return rotation_by_svd(F);  // not reached for finite F with det F > 0
+}
+
+namespace {
+
+template <int N>
+Eigen::Matrix<double, 3, 4> corners_of(const NodeVector<N>& x) {
+  Eigen::Matrix<double, 3, 4> c;
+  for (int k = 0; k < 4; ++k) c.col(k) = x.template segment<3>(3 * k);
+  return c;
+}
+
+/// u = R^T x - X, node by node.
+template <int N>
+NodeVector<N> corotated_displacement(const Eigen::Matrix3d& R, const NodeVector<N>& X,
+                                     const NodeVector<N>& x) {
+  NodeVector<N> u;
+  const Eigen::Matrix3d Rt = R.transpose();
+  for (int i = 0; i < N; ++i)
+    u.template segment<3>(3 * i) = Rt * x.template segment<3>(3 * i) - X.template segment<3>(3 * i);
+  return u;
+}
+
+}  // namespace
+
+template <int N>
+CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& X,
+                                  const NodeVector<N>& x,
+                                  const Eigen::Matrix<double, 4, 3>& grad_lambda,
+                                  const CorotationOptions& options, NodeVector<N>& f,
+                                  NodeMatrix<N>* K) {
+  const Eigen::Matrix3d F = corner_deformation_gradient(corners_of<N>(x), grad_lambda);
+  CorotationInfo info;
+  info.det_F = F.determinant();
+  const Rotation rot = rotation_of(F, options.inversion_threshold);
+  info.used_svd = rot.used_svd;
+  const Eigen::Matrix3d& R = rot.R;
+
+  const NodeVector<N> u = corotated_displacement<N>(R, X, x);
+  const NodeVector<N> y = K0 * u;  // corotated internal force
+  for (int i = 0; i < N; ++i) f.template segment<3>(3 * i) = R * y.template segment<3>(3 * i);
+  if (!K) return info;
+
+  // Warped tangent R K0 R^T, block by block (no 3N x 3N block-diagonal R).
+  const Eigen::Matrix3d Rt = R.transpose();
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i)
+      K->template block<3, 3>(3 * i, 3 * j) = R * K0.template block<3, 3>(3 * i, 3 * j) * Rt;
+  if (!options.exact_tangent) return info;
+
+  // Exact tangent (Barbic 2012). Differentiate F = R S with S symmetric:
+  //   R^T dF = W S + dS,  W = R^T dR skew, W = [w]x,
+  //   R^T dF - dF^T R = [w]x S + S [w]x = [(tr S I - S) w]x,
+  // the last identity holding for every symmetric S. Hence
+  //   w = T^{-1} axial(R^T dF - dF^T R),  T = tr(S) I - S,  dR = R [w]x.
+  // T has eigenvalues s_j + s_k (s: eigenvalues of S); if one of them
+  // vanishes the rotation is not differentiable (e.g. a mirror-inverted
+  // element, S ~ diag(1, 1, -1)) and we keep the warped tangent.
+  const Eigen::Matrix3d& S = rot.S;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(S, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d s = eig.eigenvalues();
+  const Eigen::Vector3d pair_sums(s(1) + s(2), s(0) + s(2), s(0) + s(1));
+  const double largest = pair_sums.cwiseAbs().maxCoeff();
+  const double smallest = pair_sums.cwiseAbs().minCoeff();
+  if (!(smallest >= options.singular_limit * largest) || !(largest > 0)) {
+    info.tangent_fallback = true;
+    return info;
+  }
+  Eigen::Matrix3d T = -S;
+  T.diagonal().array() += S.trace();
+  const Eigen::Matrix3d Tinv = T.inverse();
+
+  // Corner DOF j = 3c + a moves x_c along e_a: dF = e_a g_c^T (g_c = row c
+  // of grad_lambda), R^T dF = r_a g_c^T with r_a = R^T e_a, and
+  // axial(r g^T - g r^T) = g x r. So w_j = T^{-1} (g_c x r_a).
+  Eigen::Matrix<double, 3, 12> Wmat;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d g = grad_lambda.row(c).transpose();
+    for (int a = 0; a < 3; ++a) Wmat.col(3 * c + a) = Tinv * g.cross(Rt.col(a));
+  }
+
+  // With R^ = blockdiag(R), z_i = R^T x_i, y = K0 u, for one direction:
+  //   df = dR^ y + R^ K0 dR^T x + R^ K0 R^T dx,
+  //   dR^ y        : R (w x y_i)            = -R [y_i]x w,
+  //   R^ K0 dR^T x : dR^T x_i = -[w]x z_i = [z_i]x w, so R^ K0 Z w,
+  // Z stacking [z_i]x. As z_i = X_i + u_i and K0 annihilates the
+  // infinitesimal rotations w x X_i about the rest shape, K0 Z = K0 U with U
+  // stacking [u_i]x (the same value, without the cancellation at rest). So
+  //   K += R^ (K0 U - Y) W   in the 12 corner columns only.
+  Eigen::Matrix<double, 3 * N, 3> Umat, P;
+  for (int i = 0; i < N; ++i) Umat.template block<3, 3>(3 * i, 0) = cross_matrix(u.template segment<3>(3 * i));
+  P.noalias() = K0 * Umat;
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Matrix3d Pi =
+        R * (P.template block<3, 3>(3 * i, 0) - cross_matrix(y.template segment<3>(3 * i)));
+    K->template block<3, 12>(3 * i, 0).noalias() += Pi * Wmat;
+  }
+  return info;
+}
+
+template <int N>
+double corotational_energy(const NodeMatrix<N>& K0, const NodeVector<N>& X,
+                           const NodeVector<N>& x,
+                           const Eigen::Matrix<double, 4, 3>& grad_lambda,
+                           double inversion_threshold) {
+  const Eigen::Matrix3d F = corner_deformation_gradient(corners_of<N>(x), grad_lambda);
+  const Rotation rot = rotation_of(F, inversion_threshold);
+  const NodeVector<N> u = corotated_displacement<N>(rot.R, X, x);
+  return 0.5 * u.dot(K0 * u);
+}
+
+#define BBFEM_COROTATION_INSTANTIATE(N)                                                        \
+  template CorotationInfo corotational_force<N>(                                               \
+      const NodeMatrix<N>&, const NodeVector<N>&, const NodeVector<N>&,                        \
+      const Eigen::Matrix<double, 4, 3>&, const CorotationOptions&, NodeVector<N>&,            \
+      NodeMatrix<N>*);                                                                         \
+  template double corotational_energy<N>(const NodeMatrix<N>&, const NodeVector<N>&,           \
+                                         const NodeVector<N>&,                                 \
+                                         const Eigen::Matrix<double, 4, 3>&, double);
+BBFEM_COROTATION_INSTANTIATE(4)
+BBFEM_COROTATION_INSTANTIATE(10)
+#undef BBFEM_COROTATION_INSTANTIATE
+
+}  // namespace bbfem

@@ -1,0 +1,85 @@
+// The material interface: per element, given the current control-point
+// positions and the element's rest data, the internal force and optionally
+// its tangent (3x3 node blocks). Materials never see global indices.
+#pragma once
+
+#include "corotation.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+namespace bbfem {
+
+/// What a material needs of an element at rest.
+template <int N>
+struct ElementRest {
+  NodeMatrix<N> K0;                          // linear-elastic stiffness
+  NodeVector<N> X;                           // rest control-point positions
+  Eigen::Matrix<double, 4, 3> grad_lambda;   // rest barycentric gradients
+};
+
+struct MaterialEvaluation {
+  double det_F = 1;               // of the corner (linear) part of the deformation
+  bool used_svd = false;          // inversion-safe rotation was needed
+  bool tangent_fallback = false;  // exact tangent replaced by the warped one
+};
+
+template <int N>
+class Material {
+ public:
+  virtual ~Material() = default;
+  /// Internal force f (M a + f = f_ext) at positions x; tangent K = df/dx
+  /// when K is not null.
+  virtual MaterialEvaluation force(const ElementRest<N>& rest, const NodeVector<N>& x,
+                                   NodeVector<N>& f, NodeMatrix<N>* K) const = 0;
+  /// Stored elastic energy at positions x.
+  virtual double energy(const ElementRest<N>& rest, const NodeVector<N>& x) const = 0;
+  /// Whether the force depends on a per-element rotation (so callers count
+  /// rotation updates only for the material that has them).
+  virtual bool rotates() const = 0;
+};
+
+/// Small-strain linear elasticity: f = K0 (x - X), K = K0.
+template <int N>
+class LinearMaterial final : public Material<N> {
+ public:
+  MaterialEvaluation force(const ElementRest<N>& rest, const NodeVector<N>& x, NodeVector<N>& f,
+                           NodeMatrix<N>* K) const override {
+    f.noalias() = rest.K0 * (x - rest.X);
+    if (K) *K = rest.K0;
+    MaterialEvaluation e;
+    e.det_F = corner_deformation_gradient(corners(x), rest.grad_lambda).determinant();
+    return e;
+  }
+  double energy(const ElementRest<N>& rest, const NodeVector<N>& x) const override {
+    const NodeVector<N> d = x - rest.X;
+    return 0.5 * d.dot(rest.K0 * d);
+  }
+  bool rotates() const override { return false; }
+
+  static Eigen::Matrix<double, 3, 4> corners(const NodeVector<N>& x) {
+    return Eigen::Map<const Eigen::Matrix<double, 3, 4>>(x.data());
+  }
+};
+
+/// Corotational linear elasticity with inversion recovery (corotation.hpp).
+template <int N>
+class CorotationalMaterial final : public Material<N> {
+ public:
+  explicit CorotationalMaterial(const CorotationOptions& options) : options_(options) {}
+  MaterialEvaluation force(const ElementRest<N>& rest, const NodeVector<N>& x, NodeVector<N>& f,
+                           NodeMatrix<N>* K) const override {
+    const CorotationInfo info = corotational_force<N>(rest.K0, rest.X, x, rest.grad_lambda, options_, f, K);
+    return {info.det_F, info.used_svd, info.tangent_fallback};
+  }
+  double energy(const ElementRest<N>& rest, const NodeVector<N>& x) const override {
+    return corotational_energy<N>(rest.K0, rest.X, x, rest.grad_lambda, options_.inversion_threshold);
+  }
+  bool rotates() const override { return true; }
+  const CorotationOptions& options() const { return options_; }
+
+ private:
+  CorotationOptions options_;
+};
+
+}  // namespace bbfem
