@@ -228,7 +228,7 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   //   K += R^ (K0 U - Y) W   in the 12 corner columns only.
   Eigen::Matrix<double, 3 * N, 3> Umat, P;
   for (int i = 0; i < N; ++i) Umat.template block<3, 3>(3 * i, 0) = cross_matrix(u.template segment<3>(3 * i));
-  P.noalias() = K0 * Umat;
+  P.noalias() = K0.lazyProduct(Umat);  // small: avoid the GEMM packing path
   for (int i = 0; i < N; ++i) {
     const Eigen::Matrix3d Pi =
         R * (P.template block<3, 3>(3 * i, 0) - cross_matrix(y.template segment<3>(3 * i)));

@@ -1,12 +1,13 @@
 #include "run_dynamic.hpp"
 
 #include "atomic_file.hpp"
-#include "implicit_euler.hpp"
+#include "stepper.hpp"
 #include "mechanical_system.hpp"
 #include "outputs.hpp"
 #include "stats.hpp"
 #include "timer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -65,103 +66,93 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   const Model& model = problem.model;
   MechanicalSystem system(model, mechanical_options(scene), external_load(problem));
   auto solver = make_klu_solver();
-
-  ImplicitEulerOptions options;
-  options.dt = scene.integrator.dt;
-  options.full_newton = scene.integrator.newton == IntegratorSpec::Newton::full;
-  options.tol = scene.integrator.tol;
-  options.max_iterations = scene.integrator.max_newton_iterations;
-  ImplicitEuler stepper(system, *solver, options);
+  std::unique_ptr<Stepper> stepper = make_stepper(scene.integrator, system, *solver, problem.u0, problem.v0);
 
   Eigen::VectorXd u = problem.u0, v = problem.v0;
   OutputFolder out(out_dir, problem);
-  std::string step_rows = "step,t,newton_iterations,svd_fallbacks,inverted\n";
+  std::string solver_rows = "t,steps,newton_iterations,last_step,svd_fallbacks,inverted\n";
   auto record = [&](double t) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
     out.record(t, u_full, v_full, energies(t, problem, system, u, v, u_full));
+    const StepperStatus st = stepper->status();
+    const MechanicalCounters& mc = system.counters();
+    const std::vector<double> det = system.det_F(u);
+    const long inverted = std::count_if(det.begin(), det.end(), [](double d) { return d <= 0; });
+    char row[160];
+    std::snprintf(row, sizeof row, "%.17g,%ld,%ld,%.17g,%d,%ld\n", t, st.steps, st.newton_iterations, st.last_step,
+                  mc.last_svd_fallbacks, inverted);
+    solver_rows += row;
   };
   record(0.0);
 
   Progress progress;
-  const double end = scene.time.end, every = scene.time.output_every, h = options.dt;
-  // Outputs at k * every; a step lands on an output time when it is within
-  // a thousandth of a step of it (so dt need not divide output_every).
-  double t = 0, next_output = every;
-  long step = 0;
+  const double end = scene.time.end, every = scene.time.output_every;
   std::string failure;
+  const long outputs = std::lround(std::ceil(end / every - 1e-9));
   try {
-    while (t < end - 1e-3 * h) {
-      stepper.step(u, v);
-      ++step;
-      t = step * h;
-      const auto& c = system.counters();
-      char row[128];
-      std::snprintf(row, sizeof row, "%ld,%.17g,%d,%d,%d\n", step, t, stepper.stats().iterations_per_step.back(),
-                    c.last_svd_fallbacks, c.last_inverted);
-      step_rows += row;
-      if (t >= next_output - 1e-3 * h) {
-        record(t);
-        while (next_output <= t + 1e-3 * h) next_output += every;
-        out.flush();
-      }
-      progress.update(t, end, step);
+    for (long k = 1; k <= outputs; ++k) {
+      const double t_out = std::min(end, k * every);
+      stepper->advance_to(t_out, u, v);
+      record(t_out);
+      out.flush();
+      progress.update(t_out, end, stepper->status().steps);
     }
   } catch (const std::exception& e) {
     failure = e.what();  // keep what was computed, then report
   }
   out.flush();
+  write_file_atomically(out_dir + "/solver.csv", solver_rows);
 
   const MechanicalCounters& mc = system.counters();
-  const ImplicitEulerStats& is = stepper.stats();
+  const StepperStatus st = stepper->status();
   nlohmann::json counters = zero_counters();
-  counters["steps"] = is.steps;
+  counters["steps"] = st.steps;
   counters["residual_evaluations"] = mc.force_evaluations;
-  counters["newton_iterations"] = is.newton_iterations;
-  counters["jacobian_evaluations"] = mc.tangent_evaluations;
-  counters["linear_setups"] = is.linear_setups;
-  counters["convergence_failures"] = is.convergence_failures;
+  counters["newton_iterations"] = st.newton_iterations;
+  counters["jacobian_evaluations"] = st.jacobian_evaluations;
+  counters["linear_setups"] = st.linear_setups;
+  counters["error_test_failures"] = st.error_test_failures;
+  counters["convergence_failures"] = st.convergence_failures;
   counters["rotation_updates"] = mc.rotation_updates;
   counters["svd_fallbacks"] = mc.svd_fallbacks;
   counters["tangent_fallbacks"] = mc.tangent_fallbacks;
-  int max_iterations = 0;
-  for (int k : is.iterations_per_step) max_iterations = std::max(max_iterations, k);
+  nlohmann::json settings = stepper->settings();
+  settings["degree"] = model.degree();
+  settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";
+  settings["tangent"] = scene.integrator.tangent == IntegratorSpec::Tangent::exact ? "exact" : "warped";
+  settings["inversion_threshold"] = scene.material.inversion_threshold;
   nlohmann::json stats = {
-      {"method", "implicit-euler"},
-      {"settings",
-       {{"degree", model.degree()},
-        {"material", scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational"},
-        {"dt", options.dt},
-        {"newton", options.full_newton ? "full" : "linearized"},
-        {"tol", options.tol},
-        {"tangent", scene.integrator.tangent == IntegratorSpec::Tangent::exact ? "exact" : "warped"}}},
+      {"method", stepper->method()},
+      {"settings", settings},
       {"mesh", mesh_stats(model)},
       {"counters", counters},
-      {"newton_iterations_per_step",
-       {{"mean", is.steps ? double(is.newton_iterations) / is.steps : 0.0}, {"max", max_iterations}}},
+      {"newton_iterations_per_step", st.steps ? double(st.newton_iterations) / st.steps : 0.0},
+      {"last_step", st.last_step},
+      {"last_order", st.last_order},
       {"linear_solver", linear_solver_stats(*solver)},
       {"seconds",
        {{"setup", problem.seconds_setup},
         {"assembly", mc.seconds_assembly},
         {"rotations", mc.seconds_forces},
-        {"factorization", is.seconds_factorization},
-        {"solve", is.seconds_solve},
+        {"factorization", st.seconds_factorization},
+        {"solve", st.seconds_solve},
         {"output", out.seconds()},
         {"total", problem.seconds_setup + total.seconds()}}},
-      {"end_time", t},
+      {"end_time", stepper->time()},
       {"completed", failure.empty()}};
   if (!failure.empty()) stats["error"] = failure;
   out.write_stats(stats);
-  write_file_atomically(out_dir + "/steps.csv", step_rows);
   if (!failure.empty()) {
     std::ostringstream s;
-    s << failure << " at t = " << t << " after " << is.steps << " steps (" << is.newton_iterations
-      << " Newton iterations, " << is.convergence_failures << " convergence failures); output so far in "
+    s << stepper->method() << ": " << failure << " at t = " << stepper->time() << " after " << st.steps
+      << " steps (" << st.newton_iterations << " Newton iterations, " << st.convergence_failures
+      << " convergence failures, " << st.error_test_failures << " error-test failures); output so far in "
       << out_dir;
     throw std::runtime_error(s.str());
   }
-  std::cout << "implicit-euler: " << is.steps << " steps, " << is.newton_iterations << " Newton iterations, "
-            << mc.svd_fallbacks << " SVD fallbacks, " << problem.seconds_setup + total.seconds() << " s -> "
-            << out_dir << "\n";
+  std::cout << stepper->method() << ": " << st.steps << " steps, " << st.newton_iterations
+            << " Newton iterations, " << mc.force_evaluations << " force evaluations, " << mc.svd_fallbacks
+            << " SVD fallbacks, " << problem.seconds_setup + total.seconds() << " s -> " << out_dir << "\n";
 }
 
 }  // namespace bbfem::cli
