@@ -1,6 +1,7 @@
 #include "mesh_io.hpp"
 
 #include "atomic_file.hpp"
+#include "mesh_io_detail.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <istream>
 #include <limits>
 #include <locale>
@@ -24,37 +26,24 @@
 #include <vector>
 
 namespace bbfem {
-namespace {
 
-using LineNumber = long long;
+// ============================================================ shared helpers
 
-// ------------------------------------------------------------ characters
+namespace mesh_io_detail {
 
-bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
-}
-bool is_alpha(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-char to_lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
-
-// Keywords are compared ignoring case: writers differ ("Vertices", "VERTICES").
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return to_lower(x) == to_lower(y);
          });
 }
 
-// A letter, then letters, digits or '_': such a token that is not a section
-// is reported as an unknown keyword, anything else as unexpected garbage.
 bool looks_like_keyword(std::string_view token) {
   return !token.empty() && is_alpha(token[0]) &&
          std::all_of(token.begin(), token.end(),
                      [](char c) { return is_alpha(c) || is_digit(c) || c == '_'; });
 }
 
-// The token as it may appear in a one-line message: at most `max_chars` bytes
-// of it, with non-printable bytes (binary garbage, a NUL) shown as \xNN.
-std::string shown(std::string_view token, std::size_t max_chars = 20) {
+std::string shown(std::string_view token, std::size_t max_chars) {
   std::string out;
   for (const char c : token.substr(0, max_chars)) {
     const auto byte = static_cast<unsigned char>(c);
@@ -75,90 +64,200 @@ std::string shown(std::string_view token, std::size_t max_chars = 20) {
 
 std::string quoted(std::string_view token) { return "'" + shown(token) + "'"; }
 
-// A token that parsed as a number is plain ASCII; it is shown whole unless
-// it is absurdly long, since a cut number would read as a different one.
 std::string number_text(std::string_view token) { return shown(token, 40); }
 
-// ------------------------------------------------------------ numbers
-
-enum class Parse { ok, not_a_number, out_of_range };
-
-template <class T>
-struct Number {
-  Parse status;
-  T value;
-};
-
-// std::from_chars instead of strtod/strtoll: it ignores the C locale (under a
-// "de_DE" LC_NUMERIC strtod would stop at the '.'), needs no NUL-terminated
-// copy, and checking that it ends at the token's end makes it strict, so
-// "1.0abc" or "1.5" for an integer are errors. It does not take the leading
-// '+' that some writers emit, so that is dropped first.
-template <class T>
-Number<T> parse_number(std::string_view token) {
-  if (token.size() > 1 && token[0] == '+' && token[1] != '-' && token[1] != '+')
-    token.remove_prefix(1);
-  T value{};
-  const char* const end = token.data() + token.size();
-  const auto [stop, error] = std::from_chars(token.data(), end, value);
-  if (error == std::errc::result_out_of_range && stop == end) return {Parse::out_of_range, value};
-  if (error != std::errc() || stop != end) return {Parse::not_a_number, value};
-  return {Parse::ok, value};
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), to_lower);
+  return ext;
 }
-
-// ------------------------------------------------------------ tokens
-
-struct Token {
-  std::string_view text;  // empty at the end of the input
-  LineNumber line = 1;
-  bool at_end() const { return text.empty(); }
-};
 
 std::string describe(const Token& token) {
   return token.at_end() ? "end of file" : quoted(token.text);
 }
 
-// Splits the input into whitespace-separated tokens, drops '#' comments and
-// knows the line of each token. Only '\n' ends a line, so CRLF files count
-// lines right and the '\r' is just whitespace. At the end of the input it
-// returns an empty token carrying the line of the last real one: that is
-// where a truncated file stops.
-class Tokenizer {
- public:
-  explicit Tokenizer(std::string_view text) : text_(text) {}
+Token Tokenizer::next() {
+  skip_blanks_and_comments();
+  if (pos_ == text_.size()) return {{}, last_line_};
+  const std::size_t start = pos_;
+  while (pos_ < text_.size() && !is_space(text_[pos_]) && !(hash_comments_ && text_[pos_] == '#'))
+    ++pos_;
+  last_line_ = line_;
+  return {text_.substr(start, pos_ - start), line_};
+}
 
-  Token next() {
-    skip_blanks_and_comments();
-    if (pos_ == text_.size()) return {{}, last_line_};
-    const std::size_t start = pos_;
-    while (pos_ < text_.size() && !is_space(text_[pos_]) && text_[pos_] != '#') ++pos_;
-    last_line_ = line_;
-    return {text_.substr(start, pos_ - start), line_};
+void Tokenizer::skip_blanks_and_comments() {
+  while (pos_ < text_.size()) {
+    const char c = text_[pos_];
+    if (hash_comments_ && c == '#') {
+      // Up to the '\n', which the loop then counts.
+      while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+      continue;
+    }
+    if (!is_space(c)) return;
+    if (c == '\n') ++line_;
+    ++pos_;
   }
+}
 
-  // Bytes not read yet: a bound on how many entries the rest can hold.
-  std::size_t bytes_left() const { return text_.size() - pos_; }
+Tokenizer::Quoted Tokenizer::quoted_on_line(std::string_view& out) {
+  std::size_t p = pos_;
+  while (p < text_.size() && text_[p] != '\n' && is_space(text_[p])) ++p;
+  if (p == text_.size() || text_[p] != '"') return Quoted::none;
+  const std::size_t open = p++;
+  while (p < text_.size() && text_[p] != '"' && text_[p] != '\n') ++p;
+  if (p == text_.size() || text_[p] != '"') return Quoted::unterminated;
+  out = text_.substr(open + 1, p - open - 1);
+  pos_ = p + 1;
+  last_line_ = line_;
+  return Quoted::ok;
+}
 
- private:
-  void skip_blanks_and_comments() {
-    while (pos_ < text_.size()) {
-      const char c = text_[pos_];
-      if (c == '#') {
-        // Up to the '\n', which the loop then counts.
-        while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
-        continue;
-      }
-      if (!is_space(c)) return;
-      if (c == '\n') ++line_;
-      ++pos_;
+void fail_at(const std::string& source, LineNumber line, const std::string& what) {
+  throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
+}
+
+void warn(std::vector<std::string>* warnings, const std::string& source, LineNumber line,
+          const std::string& what) {
+  if (warnings) warnings->push_back(source + ":" + std::to_string(line) + ": warning: " + what);
+}
+
+long long parse_count(const Token& token, std::size_t bytes_left, const std::string& source,
+                      const std::string& expected, const std::string& what) {
+  const auto count = parse_number<long long>(token.text);
+  if (token.at_end() || count.status == Parse::not_a_number)
+    fail_at(source, token.line, "expected " + expected + ", found " + describe(token));
+  const std::string text = number_text(token.text);
+  if (token.text[0] == '-' && (count.status == Parse::out_of_range || count.value < 0))
+    fail_at(source, token.line, what + " " + text + " is negative");
+  if (count.status == Parse::out_of_range || static_cast<unsigned long long>(count.value) > bytes_left)
+    fail_at(source, token.line,
+            what + " " + text + " is larger than the file can hold (" + std::to_string(bytes_left) +
+                " bytes left)");
+  return count.value;
+}
+
+std::string read_all(std::istream& in, const std::string& source) {
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer), in.gcount() > 0)
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw std::runtime_error(source + ": read error");
+  return text;
+}
+
+namespace {
+
+// Fails at the line of tet t if it repeats a vertex or if validate_mesh
+// refuses it on its own (so that its flatness criterion is not copied here).
+void check_tet(const TetMesh& mesh, int t, const std::string& source,
+               const std::vector<LineNumber>& tet_lines, const Naming& naming) {
+  const Tet& v = mesh.tets[t];
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+      if (v[a] == v[b]) fail_at(source, tet_lines[t], naming.tet(t) + " repeats " + naming.vertex(v[a]));
+  TetMesh alone;
+  for (const int i : v) alone.vertices.push_back(mesh.vertices[i]);
+  alone.tets.push_back({0, 1, 2, 3});
+  try {
+    validate_mesh(alone, source);
+  } catch (const std::runtime_error&) {
+    const double volume = tet_volume(mesh, t);
+    std::ostringstream s;
+    s.imbue(std::locale::classic());
+    // validate_mesh also refuses a positive volume that is tiny for the
+    // tet's size; "zero volume" would then read as a wrong claim.
+    s << naming.tet(t)
+      << (volume < 0 ? " is inverted" : volume == 0 ? " has zero volume" : " is nearly flat")
+      << " (signed volume " << std::setprecision(4) << volume << ")";
+    fail_at(source, tet_lines[t], s.str());
+  }
+}
+
+// Fails at the first tet (in file order) with the vertex set of an earlier one.
+void check_duplicate_tets(const TetMesh& mesh, const std::string& source,
+                          const std::vector<LineNumber>& tet_lines, const Naming& naming) {
+  std::vector<std::pair<Tet, int>> keys(mesh.tets.size());
+  for (int t = 0; t < mesh.num_tets(); ++t) {
+    keys[t] = {mesh.tets[t], t};
+    std::sort(keys[t].first.begin(), keys[t].first.end());
+  }
+  std::sort(keys.begin(), keys.end());  // equal vertex sets together, in file order
+  int repeat = -1, original = -1;
+  for (std::size_t i = 1, first = 0; i < keys.size(); ++i) {
+    if (keys[i].first != keys[i - 1].first) {
+      first = i;
+    } else if (repeat < 0 || keys[i].second < repeat) {
+      repeat = keys[i].second;
+      original = keys[first].second;
     }
   }
+  if (repeat >= 0)
+    fail_at(source, tet_lines[repeat],
+            naming.tet(repeat) + " has the same vertices as " + naming.tet(original) + " (line " +
+                std::to_string(tet_lines[original]) + ")");
+}
 
-  std::string_view text_;
-  std::size_t pos_ = 0;
-  LineNumber line_ = 1;
-  LineNumber last_line_ = 1;
-};
+}  // namespace
+
+void validate_located(const TetMesh& mesh, const std::string& source,
+                      const std::vector<LineNumber>& tet_lines, LineNumber fallback_line,
+                      const Naming& naming) {
+  try {
+    validate_mesh(mesh, source);
+  } catch (const std::runtime_error& error) {
+    const bool located = tet_lines.size() == mesh.tets.size();
+    const int nv = mesh.num_vertices();
+    const auto indices_ok = [&](const Tet& tet) {
+      return std::all_of(tet.begin(), tet.end(), [&](int v) { return v >= 0 && v < nv; });
+    };
+    if (located && std::all_of(mesh.tets.begin(), mesh.tets.end(), indices_ok)) {
+      for (int t = 0; t < mesh.num_tets(); ++t) check_tet(mesh, t, source, tet_lines, naming);
+      check_duplicate_tets(mesh, source, tet_lines, naming);
+    }
+    // Not found tet by tet: give validate_mesh's own words.
+    std::string what = error.what();
+    const std::string prefix = source + ": ";
+    if (what.compare(0, prefix.size(), prefix) == 0) what.erase(0, prefix.size());
+    fail_at(source, fallback_line, what);
+  }
+}
+
+std::size_t drop_unused_vertices(TetMesh& mesh, std::vector<long long>* labels,
+                                 long long* first_removed) {
+  std::vector<int> new_index(mesh.vertices.size(), -1);
+  for (const Tet& tet : mesh.tets)
+    for (const int v : tet) new_index[v] = 0;
+  std::size_t kept = 0;
+  long long first = -1;
+  for (std::size_t i = 0; i < new_index.size(); ++i) {
+    if (new_index[i] < 0) {
+      if (first < 0) first = static_cast<long long>(i);
+      continue;
+    }
+    new_index[i] = static_cast<int>(kept);
+    mesh.vertices[kept] = mesh.vertices[i];
+    if (labels) (*labels)[kept] = (*labels)[i];
+    ++kept;
+  }
+  const std::size_t removed = mesh.vertices.size() - kept;
+  if (first_removed) *first_removed = first;
+  if (removed == 0) return 0;
+  mesh.vertices.resize(kept);
+  mesh.vertices.shrink_to_fit();
+  if (labels) labels->resize(kept);
+  for (Tet& tet : mesh.tets)
+    for (int& v : tet) v = new_index[v];
+  return removed;
+}
+
+}  // namespace mesh_io_detail
+
+// ============================================================ medit
+
+namespace {
+
+using namespace mesh_io_detail;
 
 // ------------------------------------------------------------ sections
 
@@ -247,7 +346,7 @@ class MeditReader {
 
  private:
   [[noreturn]] void fail(LineNumber line, const std::string& what) const {
-    throw std::runtime_error(source_ + ":" + std::to_string(line) + ": " + what);
+    fail_at(source_, line, what);
   }
 
   void read_version() {
@@ -313,19 +412,12 @@ class MeditReader {
   // left can hold, so a bad count cannot make the reader allocate absurdly.
   Count read_count(const Token& keyword, const std::string& what, int width) {
     const Token token = tokens_.next();
-    const auto count = parse_number<long long>(token.text);
-    if (token.at_end() || count.status == Parse::not_a_number)
-      fail(token.line, "expected a count after " + quoted(keyword.text) + ", found " + describe(token));
-    const std::string text = number_text(token.text);
-    if (token.text[0] == '-' && (count.status == Parse::out_of_range || count.value < 0))
-      fail(token.line, what + " " + text + " is negative");
     const std::size_t bytes_left = tokens_.bytes_left();
-    if (count.status == Parse::out_of_range || static_cast<unsigned long long>(count.value) > bytes_left)
-      fail(token.line, what + " " + text + " is larger than the file can hold (" +
-                           std::to_string(bytes_left) + " bytes left)");
+    const long long value = parse_count(token, bytes_left, source_,
+                                        "a count after " + quoted(keyword.text), what);
     // An entry is `width` tokens of at least one byte, each after a separator.
     const std::size_t capacity = bytes_left / (2 * static_cast<std::size_t>(width));
-    return {count.value, token.line, std::min(static_cast<std::size_t>(count.value), capacity)};
+    return {value, token.line, std::min(static_cast<std::size_t>(value), capacity)};
   }
 
   // A count of entries that are kept: it must fit the int indices of TetMesh
@@ -450,69 +542,12 @@ class MeditReader {
     }
   }
 
-  // validate_mesh decides what a valid mesh is. Only when it refuses are the
-  // tets examined here, with their lines, to say where the problem is.
+  // validate_mesh decides what a valid mesh is; when it refuses, the message
+  // names the first offending tetrahedron at its line.
   void validate() const {
-    try {
-      validate_mesh(mesh_, source_);
-    } catch (const std::runtime_error& error) {
-      for (int t = 0; t < mesh_.num_tets(); ++t) check_tet(t);
-      check_duplicate_tets();
-      // Not found tet by tet: give validate_mesh's own words, at the section.
-      std::string what = error.what();
-      const std::string prefix = source_ + ": ";
-      if (what.compare(0, prefix.size(), prefix) == 0) what.erase(0, prefix.size());
-      fail(tetrahedra_line_, what);
-    }
-  }
-
-  // Fails at the line of tet t if it repeats a vertex or if validate_mesh
-  // refuses it on its own (so that its flatness criterion is not copied here).
-  void check_tet(int t) const {
-    const Tet& v = mesh_.tets[t];
-    const std::string name = "tetrahedron " + std::to_string(t + 1);
-    for (int a = 0; a < 4; ++a)
-      for (int b = a + 1; b < 4; ++b)
-        if (v[a] == v[b]) fail(tet_lines_[t], name + " repeats vertex " + std::to_string(v[a] + 1));
-    TetMesh alone;
-    for (const int i : v) alone.vertices.push_back(mesh_.vertices[i]);
-    alone.tets.push_back({0, 1, 2, 3});
-    try {
-      validate_mesh(alone, source_);
-    } catch (const std::runtime_error&) {
-      const double volume = tet_volume(mesh_, t);
-      std::ostringstream s;
-      s.imbue(std::locale::classic());
-      // validate_mesh also refuses a positive volume that is tiny for the
-      // tet's size; "zero volume" would then read as a wrong claim.
-      s << name << (volume < 0 ? " is inverted" : volume == 0 ? " has zero volume" : " is nearly flat")
-        << " (signed volume " << std::setprecision(4) << volume << ")";
-      fail(tet_lines_[t], s.str());
-    }
-  }
-
-  // Fails at the first tet (in file order) with the vertex set of an earlier one.
-  void check_duplicate_tets() const {
-    std::vector<std::pair<Tet, int>> keys(mesh_.tets.size());
-    for (int t = 0; t < mesh_.num_tets(); ++t) {
-      keys[t] = {mesh_.tets[t], t};
-      std::sort(keys[t].first.begin(), keys[t].first.end());
-    }
-    std::sort(keys.begin(), keys.end());  // equal vertex sets together, in file order
-    int repeat = -1, original = -1;
-    for (std::size_t i = 1, first = 0; i < keys.size(); ++i) {
-      if (keys[i].first != keys[i - 1].first) {
-        first = i;
-      } else if (repeat < 0 || keys[i].second < repeat) {
-        repeat = keys[i].second;
-        original = keys[first].second;
-      }
-    }
-    if (repeat >= 0)
-      fail(tet_lines_[repeat], "tetrahedron " + std::to_string(repeat + 1) +
-                                   " has the same vertices as tetrahedron " +
-                                   std::to_string(original + 1) + " (line " +
-                                   std::to_string(tet_lines_[original]) + ")");
+    const Naming naming{[](int t) { return "tetrahedron " + std::to_string(t + 1); },
+                        [](int v) { return "vertex " + std::to_string(v + 1); }};
+    validate_located(mesh_, source_, tet_lines_, tetrahedra_line_, naming);
   }
 
   Tokenizer tokens_;
@@ -527,37 +562,41 @@ class MeditReader {
 
 // ------------------------------------------------------------ files
 
-std::string read_all(std::istream& in, const std::string& source) {
-  std::string text;
-  char buffer[1 << 16];
-  while (in.read(buffer, sizeof buffer), in.gcount() > 0)
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw std::runtime_error(source + ": read error");
-  return text;
-}
+constexpr const char* kReadFormats = ".mesh, .msh, .node, .ele or .vtu";
+constexpr const char* kWriteFormats = ".mesh or .vtu";
 
-// The format is chosen by the extension; medit is the only one so far.
-void require_medit_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), to_lower);
-  if (ext == ".mesh") return;
+[[noreturn]] void unsupported_format(const std::string& path, const std::string& ext,
+                                     const char* expected) {
   if (ext.empty())
-    throw std::runtime_error(path + ": unsupported mesh format: no file extension (expected .mesh)");
-  throw std::runtime_error(path + ": unsupported mesh format '" + shown(ext) + "' (expected .mesh)");
+    throw std::runtime_error(path + ": unsupported mesh format: no file extension (expected " +
+                             expected + ")");
+  throw std::runtime_error(path + ": unsupported mesh format '" + shown(ext) + "' (expected " +
+                           expected + ")");
 }
 
-// Appends a number in the C locale whatever the locale of the stream, since
-// a reader in another locale must get the same digits back.
-template <class T>
-void append_number(std::string& out, T value) {
-  char buffer[32];
-  std::to_chars_result result;
-  if constexpr (std::is_floating_point_v<T>)
-    result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, 17);
-  else
-    result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, result.ptr);
+std::ifstream open_for_reading(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw std::runtime_error(path + ": cannot read: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  return in;
 }
+
+// Warnings of a file reader: to the caller's list, or printed to stderr.
+class WarningSink {
+ public:
+  explicit WarningSink(std::vector<std::string>* warnings) : caller_(warnings) {}
+  std::vector<std::string>* get() { return caller_ ? caller_ : &own_; }
+  void flush() {
+    for (const std::string& w : own_) std::cerr << w << '\n';
+    own_.clear();
+  }
+
+ private:
+  std::vector<std::string>* caller_;
+  std::vector<std::string> own_;
+};
 
 }  // namespace
 
@@ -566,14 +605,33 @@ TetMesh read_medit(std::istream& in, const std::string& source) {
   return MeditReader(text, source).read();
 }
 
-TetMesh read_mesh(const std::string& path) {
-  require_medit_extension(path);
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw std::runtime_error(path + ": cannot read: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-  return read_medit(in, path);
+TetMesh read_tetgen(const std::string& path, std::vector<std::string>* warnings) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  const std::string lower = lower_extension(path);
+  std::string base = path, node_ext = ".node", ele_ext = ".ele";
+  if (lower == ".node" || lower == ".ele") {
+    base = path.substr(0, path.size() - ext.size());
+    if (ext == ".NODE" || ext == ".ELE") node_ext = ".NODE", ele_ext = ".ELE";
+  }
+  const std::string node_path = base + node_ext, ele_path = base + ele_ext;
+  std::ifstream node = open_for_reading(node_path);
+  std::ifstream ele = open_for_reading(ele_path);
+  WarningSink sink(warnings);
+  TetMesh mesh = read_tetgen(node, ele, node_path, ele_path, sink.get());
+  sink.flush();
+  return mesh;
+}
+
+TetMesh read_mesh(const std::string& path, std::vector<std::string>* warnings) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".node" || ext == ".ele") return read_tetgen(path, warnings);
+  if (ext != ".mesh" && ext != ".msh" && ext != ".vtu") unsupported_format(path, ext, kReadFormats);
+  std::ifstream in = open_for_reading(path);
+  if (ext == ".mesh") return read_medit(in, path);
+  WarningSink sink(warnings);
+  TetMesh mesh = ext == ".msh" ? read_gmsh(in, path, sink.get()) : read_vtu_mesh(in, path, sink.get());
+  sink.flush();
+  return mesh;
 }
 
 void write_medit(const TetMesh& mesh, std::ostream& out) {
@@ -610,7 +668,9 @@ void write_medit(const TetMesh& mesh, std::ostream& out) {
 }
 
 void write_mesh(const TetMesh& mesh, const std::string& path) {
-  require_medit_extension(path);
+  const std::string ext = lower_extension(path);
+  if (ext == ".vtu") return write_vtu_mesh(mesh, path);
+  if (ext != ".mesh") unsupported_format(path, ext, kWriteFormats);
   AtomicFile file(path);
   write_medit(mesh, file.stream());
   file.commit();

@@ -37,6 +37,11 @@ Model make_model(TetMesh mesh, int degree, const MaterialSpec& material,
         rho = r.density.value_or(rho);
       }
     m.elements[e].geometry = element_geometry(x);
+    // Element matrices scale with the signed volume: an inverted rest tet
+    // would silently flip them.
+    if (!(m.elements[e].geometry.volume > 0))
+      throw std::invalid_argument(source + ": tetrahedron " + std::to_string(e) +
+                                  " has a non-positive rest volume (validate the mesh first)");
     m.elements[e].lame = lame_from_young_poisson(E, nu);
     m.elements[e].density = rho;
   }

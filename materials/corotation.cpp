@@ -226,9 +226,12 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   // infinitesimal rotations w x X_i about the rest shape, K0 Z = K0 U with U
   // stacking [u_i]x (the same value, without the cancellation at rest). So
   //   K += R^ (K0 U - Y) W   in the 12 corner columns only.
-  Eigen::Matrix<double, 3 * N, 3> Umat, P;
-  for (int i = 0; i < N; ++i) Umat.template block<3, 3>(3 * i, 0) = cross_matrix(u.template segment<3>(3 * i));
-  P.noalias() = K0.lazyProduct(Umat);  // small: avoid the GEMM packing path
+  // P = K0 U as a sum over column blocks, 3N x 3 times 3 x 3 each: small
+  // fixed-size products over contiguous columns (a plain K0 * U goes
+  // through Eigen's GEMM packing, a lazy product through strided rows).
+  Eigen::Matrix<double, 3 * N, 3> P = Eigen::Matrix<double, 3 * N, 3>::Zero();
+  for (int i = 0; i < N; ++i)
+    P.noalias() += K0.template middleCols<3>(3 * i) * cross_matrix(u.template segment<3>(3 * i));
   for (int i = 0; i < N; ++i) {
     const Eigen::Matrix3d Pi =
         R * (P.template block<3, 3>(3 * i, 0) - cross_matrix(y.template segment<3>(3 * i)));

@@ -164,7 +164,9 @@ TEST(Bernstein, MultiIndicesOrderRule) {
     for (std::size_t i = 1; i < idx.size(); ++i) {
       const int s0 = support(idx[i - 1]), s1 = support(idx[i]);
       EXPECT_LE(s0, s1) << "p=" << p << " i=" << i;
-      if (s0 == s1) EXPECT_GT(idx[i - 1], idx[i]) << "p=" << p << " i=" << i;
+      if (s0 == s1) {
+        EXPECT_GT(idx[i - 1], idx[i]) << "p=" << p << " i=" << i;
+      }
     }
     // Vertices first, in corner order.
     for (int c = 0; c < 4; ++c) {

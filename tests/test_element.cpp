@@ -372,9 +372,10 @@ void check_mass_and_body_force(std::uint32_t seed) {
     }
     for (int i = 0; i < N; ++i)
       EXPECT_LE((f.segment<3>(3 * i) - fq[i] * g).norm(), kTol * fscale) << "P=" << P;
-    if (P == 2)
+    if (P == 2) {
       for (int i = 0; i < N; ++i)
         EXPECT_LE((f.segment<3>(3 * i) - rho * g * V / 10).norm(), kTol * fscale);
+    }
     // Consistency: f = (M (x) I_3) applied to the constant field g.
     for (int i = 0; i < N; ++i)
       EXPECT_LE((f.segment<3>(3 * i) - M.row(i).sum() * g).norm(), kTol * fscale);

@@ -1,0 +1,227 @@
+// Fixed-step implicit Euler on corotational P2 meshes: the linearized scheme
+// against its formula and the first full-Newton iteration, Newton's
+// convergence rate, energy decay, inversion recovery, and a spinning bar.
+#include "implicit_euler.hpp"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace bbfem {
+namespace {
+
+MaterialSpec rubber() {
+  MaterialSpec m;
+  m.model = MaterialSpec::Model::corotational;
+  m.young = 1e5;
+  m.poisson = 0.3;
+  m.density = 1000;
+  return m;
+}
+
+MechanicalOptions corotational(bool exact, double threshold = 0.0, double damping = 0.0) {
+  MechanicalOptions o;
+  o.model = MaterialSpec::Model::corotational;
+  o.corotation.exact_tangent = exact;
+  o.corotation.inversion_threshold = threshold;
+  o.damping_mass = damping;
+  return o;
+}
+
+/// A cantilever 1 x 0.2 x 0.2 clamped at x = 0, P2.
+struct Cantilever {
+  Model model;
+  Eigen::VectorXd gravity;
+  Cantilever() {
+    FixedSpec wall;
+    wall.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+    MaterialSpec mat = rubber();
+    mat.young = 1e6;  // static sag about 0.4 L under gravity: large rotations
+    model = make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2, mat, {wall});
+    gravity = restrict_to_free(model, gravity_load(model, Vec3(0, 0, -9.81)));
+  }
+};
+
+TEST(ImplicitEuler, LinearizedIsEquation2111AndTheFirstFullNewtonIteration) {
+  Cantilever c;
+  const double h = 0.02;
+  MechanicalSystem s(c.model, corotational(true), c.gravity);
+  const int n = s.size();
+  // Start moving: a smooth velocity field (the bar swinging down and
+  // twisting), so that the step is large but Newton's full step is good.
+  Eigen::VectorXd v_full(3 * c.model.space.num_control_points());
+  for (int k = 0; k < c.model.space.num_control_points(); ++k) {
+    const Vec3& X = c.model.space.rest_positions[k];
+    v_full.segment<3>(3 * k) = Vec3(0.3, 0.2, -0.5).cross(X) * X.x();
+  }
+  Eigen::VectorXd u0 = Eigen::VectorXd::Zero(n), v0 = restrict_to_free(c.model, v_full);
+  // Eq. (2.111): (M + h D + h^2 K) dv = h (f_ext - f(u) - D v) - h^2 K v, with D = 0.
+  Eigen::VectorXd f;
+  CscMatrix K, A;
+  s.internal_force_and_tangent(u0, f, K);
+  s.effective_matrix(1, h, h * h, K, A);
+  Eigen::VectorXd Kv;
+  K.multiply(v0, Kv);
+  const Eigen::VectorXd dv = A.to_dense().lu().solve(h * (s.external_force() - f) - h * h * Kv);
+
+  auto klu = make_klu_solver();
+  ImplicitEuler lin(s, *klu, {h, false, 1e-8, 20});
+  Eigen::VectorXd u1 = u0, v1 = v0;
+  lin.step(u1, v1);
+  EXPECT_LT((v1 - (v0 + dv)).norm(), 1e-10 * dv.norm());
+  EXPECT_LT((u1 - h * (v0 + dv)).norm(), 1e-10 * h * dv.norm());
+
+  // Full Newton stopped after its first iteration (tol just under 1) takes
+  // the same step (its line search accepts the full step when the residual
+  // decreases, as it does here).
+  auto klu2 = make_klu_solver();
+  ImplicitEuler full(s, *klu2, {h, true, 0.999, 20});
+  Eigen::VectorXd u2 = u0, v2 = v0;
+  full.step(u2, v2);
+  ASSERT_EQ(full.stats().iterations_per_step.back(), 1);
+  EXPECT_LT((v2 - v1).norm(), 1e-10 * v1.norm());
+}
+
+TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
+  for (bool exact : {true, false}) {
+    Cantilever c;
+    MechanicalSystem s(c.model, corotational(exact), c.gravity);
+    auto klu = make_klu_solver();
+    ImplicitEuler euler(s, *klu, {0.01, true, 1e-12, 30});
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(s.size()), v = u;
+    for (int k = 0; k < 10; ++k) euler.step(u, v);
+    const std::vector<double>& r = euler.stats().last_residuals;
+    std::printf("%s tangent, residuals of step 10:", exact ? "exact" : "warped");
+    for (double x : r) std::printf(" %.2e", x / r[0]);
+    std::printf("\n  ratios r_k+1 / r_k^2 (scaled by r_0):");
+    for (std::size_t k = 1; k < r.size(); ++k) std::printf(" %.2e", (r[k] / r[0]) / std::pow(r[k - 1] / r[0], 2));
+    std::printf("\n");
+    ASSERT_GE(r.size(), 3u);
+    EXPECT_LE(r.back(), 1e-12 * r[0]);
+    if (exact) {
+      // Quadratic: once the residual is small, each iteration squares it
+      // (up to a bounded constant), so it takes few iterations.
+      for (std::size_t k = 1; k < r.size(); ++k)
+        if (r[k - 1] / r[0] < 1e-2 && r[k] > 1e-14 * r[0])
+          EXPECT_LT((r[k] / r[0]) / std::pow(r[k - 1] / r[0], 2), 1e3) << "iteration " << k;
+      EXPECT_LE(r.size(), 7u);
+    }
+  }
+}
+
+/// Largest deviation of the current shape from the rest shape after the best
+/// rigid fit (Kabsch), over all control points.
+double shape_error(const Model& m, const Eigen::VectorXd& u_free) {
+  const Eigen::VectorXd u = expand_from_free(m, u_free);
+  const int nn = m.space.num_control_points();
+  Eigen::Matrix3Xd X(3, nn), x(3, nn);
+  for (int k = 0; k < nn; ++k) {
+    X.col(k) = m.space.rest_positions[k];
+    x.col(k) = X.col(k) + u.segment<3>(3 * k);
+  }
+  const Vec3 cX = X.rowwise().mean(), cx = x.rowwise().mean();
+  const Eigen::Matrix3Xd Xc = X.colwise() - cX, xc = x.colwise() - cx;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(xc * Xc.transpose(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d U = svd.matrixU();
+    U.col(2) *= -1;
+    R = U * svd.matrixV().transpose();
+  }
+  return (xc - R * Xc).colwise().norm().maxCoeff();
+}
+
+class InversionRecovery : public ::testing::TestWithParam<double> {};
+
+TEST_P(InversionRecovery, DampedCubeReturnsToItsRestShape) {
+  const double z_scale = GetParam();
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {2, 2, 2}), 2, rubber(), {});
+  MechanicalSystem s(m, corotational(false, 0.1, 4.0), Eigen::VectorXd::Zero(m.num_free()));
+  // initial.scale = [1, 1, z_scale] about the centroid (0.5, 0.5, 0.5)
+  Eigen::VectorXd u_full(3 * m.space.num_control_points());
+  for (int k = 0; k < m.space.num_control_points(); ++k) {
+    const Vec3 r = m.space.rest_positions[k] - Vec3(0.5, 0.5, 0.5);
+    u_full.segment<3>(3 * k) = Vec3(0, 0, (z_scale - 1) * r.z());
+  }
+  Eigen::VectorXd u = restrict_to_free(m, u_full), v = Eigen::VectorXd::Zero(m.num_free());
+  auto klu = make_klu_solver();
+  ImplicitEuler euler(s, *klu, {0.01, false, 1e-8, 20});
+  std::vector<int> svd_per_step;
+  const double e0 = shape_error(m, u);
+  for (int step = 0; step < 400; ++step) {
+    euler.step(u, v);
+    ASSERT_TRUE(u.allFinite() && v.allFinite()) << "step " << step;
+    svd_per_step.push_back(s.counters().last_svd_fallbacks);
+  }
+  const double e = shape_error(m, u);
+  std::printf("z scale %g: shape error %.3g -> %.3g; SVD fallbacks first steps %d %d %d, last %d; total %ld\n",
+              z_scale, e0, e, svd_per_step[0], svd_per_step[1], svd_per_step[2], svd_per_step.back(),
+              s.counters().svd_fallbacks);
+  EXPECT_GT(e0, 0.4);
+  EXPECT_LT(e, 1e-3);
+  EXPECT_GT(svd_per_step.front(), 0);
+  EXPECT_EQ(svd_per_step.back(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Starts, InversionRecovery, ::testing::Values(-0.5, 0.02),
+                         [](const auto& info) { return info.param < 0 ? std::string("Inverted") : std::string("Flattened"); });
+
+TEST(ImplicitEuler, UndampedEnergyNeverIncreases) {
+  const Model m = make_model(box_mesh(Vec3(1, 0.3, 0.3), {3, 1, 1}), 2, rubber(), {});
+  MechanicalSystem s(m, corotational(true), Eigen::VectorXd::Zero(m.num_free()));
+  Eigen::VectorXd u_full(3 * m.space.num_control_points());
+  for (int k = 0; k < m.space.num_control_points(); ++k) {
+    const Vec3& X = m.space.rest_positions[k];
+    // Bent into an arc and stretched: far from rest, every mode excited.
+    u_full.segment<3>(3 * k) = Vec3(0.1 * X.x(), 0, 0.3 * (X.x() - 0.5) * (X.x() - 0.5));
+  }
+  Eigen::VectorXd u = restrict_to_free(m, u_full), v = Eigen::VectorXd::Zero(m.num_free());
+  auto klu = make_klu_solver();
+  ImplicitEuler euler(s, *klu, {0.005, true, 1e-10, 20});
+  double previous = s.elastic_energy(u);
+  const double e0 = previous;
+  for (int step = 0; step < 200; ++step) {
+    euler.step(u, v);
+    const double energy = s.kinetic_energy(v) + s.elastic_energy(u);
+    ASSERT_LE(energy, previous * (1 + 1e-12)) << "step " << step;
+    previous = energy;
+  }
+  std::printf("total energy %.6g -> %.6g after 200 steps\n", e0, previous);
+  EXPECT_LT(previous, e0);
+}
+
+TEST(ImplicitEuler, SpinningFreeBarKeepsItsLength) {
+  MaterialSpec mat = rubber();
+  mat.young = 1e7;
+  const Model m = make_model(box_mesh(Vec3(1, 0.1, 0.1), {10, 1, 1}), 2, mat, {});
+  MechanicalSystem s(m, corotational(false), Eigen::VectorXd::Zero(m.num_free()));
+  const Vec3 centre(0.5, 0.05, 0.05), omega(0, 0, 2 * M_PI);  // one turn per second about z
+  Eigen::VectorXd v_full(3 * m.space.num_control_points());
+  for (int k = 0; k < m.space.num_control_points(); ++k)
+    v_full.segment<3>(3 * k) = omega.cross(m.space.rest_positions[k] - centre);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m.num_free()), v = restrict_to_free(m, v_full);
+  // The bar's ends: vertices 0 and 10 at (0, 0, 0) and (1, 0, 0) of the box.
+  auto length = [&] {
+    const Eigen::VectorXd uf = expand_from_free(m, u);
+    return ((m.mesh.vertices[10] + uf.segment<3>(30)) - (m.mesh.vertices[0] + uf.segment<3>(0))).norm();
+  };
+  auto klu = make_klu_solver();
+  ImplicitEuler euler(s, *klu, {0.002, false, 1e-8, 20});
+  double worst = 0, angle = 0;
+  Vec3 previous_axis = Vec3::UnitX();
+  for (int step = 0; step < 1500; ++step) {  // 3 s: about 3 turns less numerical damping
+    euler.step(u, v);
+    worst = std::max(worst, std::abs(length() - 1.0));
+    const Eigen::VectorXd uf = expand_from_free(m, u);
+    const Vec3 axis = ((m.mesh.vertices[10] + uf.segment<3>(30)) - (m.mesh.vertices[0] + uf.segment<3>(0))).normalized();
+    angle += std::acos(std::clamp(axis.dot(previous_axis), -1.0, 1.0));
+    previous_axis = axis;
+  }
+  std::printf("spinning bar: %.2f turns, worst length change %.3g %%\n", angle / (2 * M_PI), 100 * worst);
+  EXPECT_GT(angle / (2 * M_PI), 2.0);
+  EXPECT_LT(worst, 0.01);
+}
+
+}  // namespace
+}  // namespace bbfem

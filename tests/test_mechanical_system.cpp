@@ -1,0 +1,150 @@
+// The assembled corotational system: no ghost forces under rigid motion,
+// tangents against finite differences of the global force, and the
+// effective matrix of the integrators.
+#include "mechanical_system.hpp"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace bbfem {
+namespace {
+
+MaterialSpec material(MaterialSpec::Model model) {
+  MaterialSpec m;
+  m.model = model;
+  m.young = 1e5;
+  m.poisson = 0.35;
+  m.density = 800;
+  return m;
+}
+
+MechanicalOptions options(MaterialSpec::Model model, bool exact = false) {
+  MechanicalOptions o;
+  o.model = model;
+  o.corotation.exact_tangent = exact;
+  return o;
+}
+
+/// u over the free DOFs that moves every control point by x -> Q x + t.
+Eigen::VectorXd rigid_motion(const Model& m, const Eigen::Matrix3d& Q, const Vec3& t) {
+  Eigen::VectorXd u(3 * m.space.num_control_points());
+  for (int n = 0; n < m.space.num_control_points(); ++n) {
+    const Vec3& X = m.space.rest_positions[n];
+    u.segment<3>(3 * n) = Q * X + t - X;
+  }
+  return restrict_to_free(m, u);
+}
+
+class RigidMotion : public ::testing::TestWithParam<int> {};
+
+TEST_P(RigidMotion, CorotationalHasNoGhostForcesLinearDoes) {
+  const int degree = GetParam();
+  const Model m = make_model(box_mesh(Vec3(1, 0.4, 0.3), {3, 2, 2}), degree, material(MaterialSpec::Model::linear), {});
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_free());
+  MechanicalSystem corot(m, options(MaterialSpec::Model::corotational), zero);
+  MechanicalSystem linear(m, options(MaterialSpec::Model::linear), zero);
+  std::mt19937 rng(7);
+  std::vector<Eigen::Matrix3d> rotations = {
+      Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI, Vec3(1, 1, 0).normalized()).toRotationMatrix(),
+      Eigen::Quaterniond::UnitRandom().toRotationMatrix()};
+  // A force scale: the force of a 1 % stretch.
+  Eigen::VectorXd stretch = rigid_motion(m, 1.01 * Eigen::Matrix3d::Identity(), Vec3::Zero()), f;
+  corot.internal_force(stretch, f);
+  const double scale = f.norm(), energy_scale = corot.elastic_energy(stretch);
+  ASSERT_GT(scale, 0);
+  for (const Eigen::Matrix3d& Q : rotations) {
+    const Eigen::VectorXd u = rigid_motion(m, Q, Vec3(0.3, -2, 5));
+    corot.internal_force(u, f);
+    EXPECT_LT(f.norm(), 1e-10 * scale);
+    EXPECT_LT(std::abs(corot.elastic_energy(u)), 1e-12 * energy_scale);
+    linear.internal_force(u, f);
+    EXPECT_GT(f.norm(), 10 * scale);  // the ghost forces corotation removes
+  }
+  EXPECT_EQ(corot.counters().rotation_updates, corot.counters().force_evaluations);
+  EXPECT_EQ(linear.counters().rotation_updates, 0);
+}
+
+TEST_P(RigidMotion, TangentsAgainstFiniteDifferencesOfTheGlobalForce) {
+  const int degree = GetParam();
+  FixedSpec wall;
+  wall.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+  const Model m = make_model(box_mesh(Vec3(1, 0.3, 0.3), {3, 1, 1}), degree, material(MaterialSpec::Model::linear), {wall});
+  // A large bend-and-twist deformation with noise.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> noise(-0.02, 0.02);
+  Eigen::VectorXd u_full(3 * m.space.num_control_points());
+  for (int n = 0; n < m.space.num_control_points(); ++n) {
+    const Vec3& X = m.space.rest_positions[n];
+    const Eigen::Matrix3d Q = Eigen::AngleAxisd(1.2 * X.x(), Vec3(0.3, 1, 0.5).normalized()).toRotationMatrix();
+    u_full.segment<3>(3 * n) = Q * X - X + Vec3(noise(rng), noise(rng), noise(rng));
+  }
+  const Eigen::VectorXd u = restrict_to_free(m, u_full);
+  for (bool exact : {false, true}) {
+    MechanicalSystem s(m, options(MaterialSpec::Model::corotational, exact), Eigen::VectorXd::Zero(m.num_free()));
+    Eigen::VectorXd f, fp, fm;
+    CscMatrix K;
+    s.internal_force_and_tangent(u, f, K);
+    const Eigen::MatrixXd Kd = K.to_dense();
+    Eigen::MatrixXd fd(m.num_free(), m.num_free());
+    const double h = 1e-6;
+    for (int j = 0; j < m.num_free(); ++j) {
+      Eigen::VectorXd up = u, um = u;
+      up[j] += h;
+      um[j] -= h;
+      s.internal_force(up, fp);
+      s.internal_force(um, fm);
+      fd.col(j) = (fp - fm) / (2 * h);
+    }
+    const double err = (Kd - fd).norm() / fd.norm();
+    std::printf("degree %d, %s tangent: ||K - K_fd|| / ||K_fd|| = %.2e\n", degree, exact ? "exact" : "warped", err);
+    if (exact) EXPECT_LT(err, 1e-6);
+    else EXPECT_GT(err, 1e-3);  // the warped tangent drops the dR/dx terms
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Degrees, RigidMotion, ::testing::Values(1, 2));
+
+TEST(MechanicalSystem, EffectiveMatrixAndRayleighDamping) {
+  FixedSpec wall;
+  wall.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+  const Model m = make_model(box_mesh(Vec3(1, 0.3, 0.3), {2, 1, 1}), 2, material(MaterialSpec::Model::linear), {wall});
+  MechanicalOptions o = options(MaterialSpec::Model::corotational);
+  o.damping_mass = 0.7;
+  o.damping_stiffness = 0.01;
+  MechanicalSystem s(m, o, Eigen::VectorXd::Zero(m.num_free()));
+  CscMatrix K_rest, A, K;
+  assemble_stiffness(m, K_rest);
+  const Eigen::VectorXd u = Eigen::VectorXd::Constant(m.num_free(), 0.01), v = Eigen::VectorXd::LinSpaced(m.num_free(), -1, 1);
+  Eigen::VectorXd f, Dv;
+  s.internal_force_and_tangent(u, f, K);
+  s.effective_matrix(2.0, 3.0, 5.0, K, A);
+  const Eigen::MatrixXd M = s.mass().to_dense(), D = 0.7 * M + 0.01 * K_rest.to_dense();
+  EXPECT_LT((A.to_dense() - (2 * M + 3 * D + 5 * K.to_dense())).norm(), 1e-12 * A.to_dense().norm());
+  s.damping_times(v, Dv);
+  EXPECT_LT((Dv - D * v).norm(), 1e-12 * (D * v).norm());
+  // residual r = M a + D v + f(u) - f_ext
+  Eigen::VectorXd r;
+  const Eigen::VectorXd a = Eigen::VectorXd::Ones(m.num_free());
+  s.residual(u, v, a, r);
+  EXPECT_LT((r - (M * a + D * v + f)).norm(), 1e-12 * r.norm());
+}
+
+TEST(MechanicalSystem, LinearMaterialNeedsNoElementData) {
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 2, material(MaterialSpec::Model::linear), {});
+  MechanicalSystem s(m, options(MaterialSpec::Model::linear), Eigen::VectorXd::Zero(m.num_free()));
+  CscMatrix K_rest, K;
+  assemble_stiffness(m, K_rest);
+  Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(m.num_free(), 0, 0.1), f, Ku;
+  s.internal_force_and_tangent(u, f, K);
+  K_rest.multiply(u, Ku);
+  EXPECT_LT((f - Ku).norm(), 1e-12 * Ku.norm());
+  EXPECT_EQ(K.values, K_rest.values);
+  EXPECT_NEAR(s.elastic_energy(u), 0.5 * u.dot(Ku), 1e-12 * u.dot(Ku));
+}
+
+}  // namespace
+}  // namespace bbfem
