@@ -41,18 +41,12 @@ std::unique_ptr<Material<N>> make_material(const MechanicalOptions& o) {
   return std::make_unique<LinearMaterial<N>>();
 }
 
-/// Positions X + u of element e's nodes (u holds all DOFs), translated so
-/// that the corner centroid sits where it is at rest. Element forces and
-/// energies do not change under a translation (K0 annihilates it), but
-/// round-off does: without the shift, a body far from where it started
-/// would carry forces of size eps |K0| |translation|.
+/// Positions X + u of element e's nodes; u holds all DOFs.
 template <int N>
 NodeVector<N> element_positions(const Model& m, int e, const NodeVector<N>& X, const Eigen::VectorXd& u_full) {
-  const int* nodes = m.space.nodes(e);
-  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-  for (int c = 0; c < 4; ++c) shift += 0.25 * u_full.segment<3>(3 * nodes[c]);
   NodeVector<N> x = X;
-  for (int i = 0; i < N; ++i) x.template segment<3>(3 * i) += u_full.segment<3>(3 * nodes[i]) - shift;
+  const int* nodes = m.space.nodes(e);
+  for (int i = 0; i < N; ++i) x.template segment<3>(3 * i) += u_full.segment<3>(3 * nodes[i]);
   return x;
 }
 }  // namespace

@@ -108,6 +108,66 @@ TEST_F(Cli, DemoWritesFramesAndCollection) {
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
 }
 
+/// Rows of a CSV file (header dropped), split at commas.
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST_F(Cli, InvertedCubeRecoversWithFramesAndCsvs) {
+  const Result r = bbfem("run '" + kScenes + "inverted_cube.json' --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // 4 s at every 0.05 s: 81 output times including t = 0.
+  const auto energy = csv_rows(slurp(dir_ / "out/energy.csv"));
+  ASSERT_EQ(energy.size(), 81u);
+  EXPECT_EQ(slurp(dir_ / "out/energy.csv").substr(0, 32), "t,kinetic,elastic,gravity,total\n");
+  EXPECT_GT(std::stod(energy.front()[2]), 1.0);              // squashed: elastic energy stored
+  EXPECT_LT(std::stod(energy.back()[4]), 1e-6 * std::stod(energy.front()[4]));  // settled
+  const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));
+  ASSERT_EQ(probes.size(), 2 * 81u);
+  // top - bottom: -0.5 at the start (inverted), back to +1 at the end.
+  EXPECT_NEAR(std::stod(probes[0][4]) - std::stod(probes[1][4]) + 1.0, -0.5, 1e-12);
+  const auto& top = probes[probes.size() - 2];
+  const auto& bottom = probes.back();
+  EXPECT_NEAR(1.0 + std::stod(top[4]) - std::stod(bottom[4]), 1.0, 1e-3);
+  const auto solver = csv_rows(slurp(dir_ / "out/solver.csv"));
+  ASSERT_EQ(solver.size(), 81u);
+  EXPECT_EQ(solver.front()[5], "48");  // every element inverted at t = 0 (2 x 2 x 2 cells of 6 tets)
+  EXPECT_EQ(solver.back()[5], "0");
+  EXPECT_EQ(solver.back()[4], "0");   // no SVD fallback at the end
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["method"], "implicit-euler");
+  EXPECT_EQ(stats["counters"]["steps"], 400);
+  EXPECT_GT(stats["counters"]["svd_fallbacks"].get<long>(), 0);
+  EXPECT_GE(stats["counters"]["rotation_updates"].get<long>(), stats["counters"]["residual_evaluations"].get<long>());
+  EXPECT_TRUE(fs::exists(dir_ / "out/frames/frame_00080.vtu"));
+  EXPECT_FALSE(fs::exists(dir_ / "out/frames/frame_00081.vtu"));
+  const std::string pvd = slurp(dir_ / "out/series.pvd");
+  EXPECT_NE(pvd.find("frames/frame_00080.vtu"), std::string::npos);
+}
+
+TEST_F(Cli, NewtonFailureEndsWithTheCountersAndKeepsTheOutput) {
+  // Full Newton from an inverted start with a large step and 2 iterations.
+  const Result r = bbfem("run '" + kScenes + "inverted_cube.json' --out out --set integrator.newton=full "
+                         "--set integrator.max_newton_iterations=2 --set integrator.tol=1e-12 --set output.vtu=false");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("did not converge"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("convergence failures"), std::string::npos) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["completed"], false);
+  EXPECT_EQ(stats["counters"]["convergence_failures"], 1);
+}
+
 TEST_F(Cli, SetOverridesAKey) {
   const Result r = bbfem("run '" + kScenes + "cantilever_tip_load.json' --out out --set degree=1");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -150,8 +210,8 @@ TEST_F(Cli, InvertedTetInMeshFileIsNamed) {
 
 TEST_F(Cli, UnsupportedFeatureIsAClearError) {
   expect_clean_failure(
-      bbfem("run '" + kScenes + "cantilever.json' --out out --set integrator.method=ida"),
-      "not supported yet");
+      bbfem("run '" + kScenes + "cantilever.json' --out out --set material.model=corotational"),
+      "material.model: a static solve with 'corotational' is not supported yet");
 }
 
 TEST_F(Cli, UsageErrors) {

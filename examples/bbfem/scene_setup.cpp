@@ -1,24 +1,34 @@
 #include "scene_setup.hpp"
 
 #include "mesh_io.hpp"
+#include "surface_mesher.hpp"
 #include "timer.hpp"
 
 #include <Eigen/Geometry>
 
+#include <filesystem>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
 namespace bbfem::cli {
 
 namespace {
-TetMesh read_scene_mesh(const Scene& scene) {
+TetMesh read_scene_mesh(const Scene& scene, const std::string& out_dir) {
   const MeshSpec& spec = scene.mesh;
   switch (spec.kind) {
     case MeshSpec::Kind::box: return box_mesh(spec.size, spec.cells, spec.origin);
     case MeshSpec::Kind::file: return read_mesh(spec.path);
     case MeshSpec::Kind::surface: break;
   }
-  throw std::runtime_error(scene.source + ": mesh.surface: surface meshing is not supported yet");
+  SurfaceMeshOptions options;
+  options.cell_size = spec.cell_size;
+  options.facet_size = spec.facet_size;
+  options.facet_distance = spec.facet_distance;
+  options.seed = static_cast<unsigned>(spec.seed);
+  const std::string cache_dir =
+      out_dir.empty() ? std::string() : (std::filesystem::path(out_dir) / "mesh-cache").string();
+  return mesh_surface_cached(spec.path, options, cache_dir, &std::cerr).mesh;
 }
 void set_initial_state(Problem& p) {
   const InitialSpec& init = p.scene.initial;
@@ -44,11 +54,11 @@ void set_initial_state(Problem& p) {
 }
 }  // namespace
 
-Problem set_up(const Scene& scene) {
+Problem set_up(const Scene& scene, const std::string& out_dir) {
   Timer timer;
   Problem p;
   p.scene = scene;
-  TetMesh mesh = read_scene_mesh(scene);
+  TetMesh mesh = read_scene_mesh(scene, out_dir);
   validate_mesh(mesh, scene.mesh.kind == MeshSpec::Kind::file ? scene.mesh.path : scene.source + ": mesh");
   p.model = make_model(std::move(mesh), scene.degree, scene.material, scene.fixed, scene.source);
 

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 namespace bbfem::cli {
@@ -29,9 +30,11 @@ struct Problem {
   double seconds_setup = 0;
 };
 
-/// Reads the mesh (box, file), builds the model and loads, locates the
-/// probes. Throws naming the scene key or the file on any bad input.
-Problem set_up(const Scene& scene);
+/// Reads the mesh (box, file, or a surface meshed by CGAL Mesh_3), builds
+/// the model and loads, locates the probes. Throws naming the scene key or
+/// the file on any bad input. A surface's tet mesh is cached in
+/// <out_dir>/mesh-cache/ (no cache when out_dir is empty).
+Problem set_up(const Scene& scene, const std::string& out_dir = "");
 
 /// Total external load over the free DOFs.
 Eigen::VectorXd external_load(const Problem& problem);

@@ -1,0 +1,85 @@
+// Twisted bar: a bar twisted by 180 degrees and released.
+//
+//   build/bin/twisted_bar              # writes twisted_bar_out/ (VTU frames)
+//   build/bin/twisted_bar 90           # a 90-degree twist instead
+//
+// A 1 x 0.1 x 0.1 bar is clamped at x = 0; its initial shape is the rest
+// shape rotated about the bar's axis by an angle growing linearly from 0 at
+// the clamp to the given twist at the free end. Linear elasticity would see
+// enormous strains in that shape (a rotation is not a small displacement);
+// corotational elasticity sees only the actual twist, and the bar untwists,
+// oscillating about its rest shape with damping. The control points of the
+// initial shape are the twisted rest control points: the twist is not a
+// polynomial, so this is its BB interpolant, not an exact representation.
+// Prints the end's rotation angle over time and writes frames for ParaView.
+#include "implicit_euler.hpp"
+#include "vtu_writer.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace bbfem;
+
+int main(int argc, char** argv) {
+  const double twist = (argc > 1 ? std::atof(argv[1]) : 180.0) * M_PI / 180;
+  MaterialSpec steel_like;
+  steel_like.model = MaterialSpec::Model::corotational;
+  steel_like.young = 1e6;
+  steel_like.poisson = 0.3;
+  steel_like.density = 1000;
+  FixedSpec clamp;
+  clamp.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+  const Model model = make_model(box_mesh(Vec3(1, 0.1, 0.1), {10, 1, 1}), 2, steel_like, {clamp});
+
+  MechanicalOptions options;
+  options.model = MaterialSpec::Model::corotational;
+  options.damping_mass = 1.0;
+  MechanicalSystem system(model, options, Eigen::VectorXd::Zero(model.num_free()));
+
+  const Vec3 axis_point(0, 0.05, 0.05);
+  Eigen::VectorXd u_full(3 * model.space.num_control_points());
+  for (int k = 0; k < model.space.num_control_points(); ++k) {
+    const Vec3& X = model.space.rest_positions[k];
+    const Eigen::Matrix3d Q = Eigen::AngleAxisd(twist * X.x(), Vec3::UnitX()).toRotationMatrix();
+    u_full.segment<3>(3 * k) = axis_point + Q * (X - axis_point) - X;
+  }
+  Eigen::VectorXd u = restrict_to_free(model, u_full), v = Eigen::VectorXd::Zero(model.num_free());
+
+  // The end's rotation: angle of the edge from (1, 0, 0) to (1, 0.1, 0).
+  const int a = 10, b = 10 + 11;  // box vertex indices i + 11 j
+  auto end_angle = [&] {
+    const Eigen::VectorXd uf = expand_from_free(model, u);
+    const Vec3 d = (model.mesh.vertices[b] + uf.segment<3>(3 * b)) - (model.mesh.vertices[a] + uf.segment<3>(3 * a));
+    return std::atan2(d.z(), d.y()) * 180 / M_PI;
+  };
+
+  const std::string out = "twisted_bar_out";
+  std::filesystem::create_directories(out);
+  std::vector<std::pair<double, std::string>> frames;
+  auto klu = make_klu_solver();
+  const double dt = 0.002;
+  ImplicitEuler euler(system, *klu, {dt, true, 1e-8, 20});
+  double angle = end_angle();
+  std::printf("t = 0.00  end angle %+7.2f deg\n", angle);
+  for (int step = 1; step <= 1000; ++step) {
+    euler.step(u, v);
+    if (step % 50 == 0) {
+      angle = end_angle();
+      std::printf("t = %.2f  end angle %+7.2f deg  energy %.4g\n", step * dt, angle,
+                  system.kinetic_energy(v) + system.elastic_energy(u));
+      VtuFields fields;
+      fields.displacement = expand_from_free(model, u);
+      fields.velocity = expand_from_free(model, v);
+      const std::string name = "frame_" + std::to_string(frames.size()) + ".vtu";
+      write_vtu(out + "/" + name, model.space, model.mesh, fields);
+      frames.emplace_back(step * dt, name);
+    }
+  }
+  write_pvd(out + "/series.pvd", frames);
+  std::printf("untwisted to %.3f deg after %.1f s; frames in %s/series.pvd\n", angle, 1000 * dt, out.c_str());
+  return std::abs(angle) < 5.0 ? 0 : 1;
+}
