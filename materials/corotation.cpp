@@ -148,14 +148,25 @@ Eigen::Matrix<double, 3, 4> corners_of(const NodeVector<N>& x) {
   return c;
 }
 
-/// u = R^T x - X, node by node.
+/// u = R^T x - X node by node, measured from the corner centroids:
+///   u_i = R^T (x_i - xc) - (X_i - Xc).
+/// This differs from R^T x_i - X_i by the same vector at every node, a
+/// translation that K0 annihilates, so force and energy are unchanged in
+/// exact arithmetic; in floating point it keeps u at the size of the
+/// deformation, so a body far from where it started gets no forces of size
+/// eps |K0| |x| from the cancellation.
 template <int N>
 NodeVector<N> corotated_displacement(const Eigen::Matrix3d& R, const NodeVector<N>& X,
                                      const NodeVector<N>& x) {
+  Eigen::Vector3d xc = Eigen::Vector3d::Zero(), Xc = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    xc += 0.25 * x.template segment<3>(3 * k);
+    Xc += 0.25 * X.template segment<3>(3 * k);
+  }
   NodeVector<N> u;
   const Eigen::Matrix3d Rt = R.transpose();
   for (int i = 0; i < N; ++i)
-    u.template segment<3>(3 * i) = Rt * x.template segment<3>(3 * i) - X.template segment<3>(3 * i);
+    u.template segment<3>(3 * i) = Rt * (x.template segment<3>(3 * i) - xc) - (X.template segment<3>(3 * i) - Xc);
   return u;
 }
 
@@ -222,9 +233,11 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   //   df = dR^ y + R^ K0 dR^T x + R^ K0 R^T dx,
   //   dR^ y        : R (w x y_i)            = -R [y_i]x w,
   //   R^ K0 dR^T x : dR^T x_i = -[w]x z_i = [z_i]x w, so R^ K0 Z w,
-  // Z stacking [z_i]x. As z_i = X_i + u_i and K0 annihilates the
-  // infinitesimal rotations w x X_i about the rest shape, K0 Z = K0 U with U
-  // stacking [u_i]x (the same value, without the cancellation at rest). So
+  // Z stacking [z_i]x. As z_i = X_i + u_i + c (c: the centroid shift of
+  // corotated_displacement, the same at every node) and K0 annihilates the
+  // infinitesimal rotations w x X_i about the rest shape and the
+  // translations c x w, K0 Z = K0 U with U stacking [u_i]x (the same value,
+  // without the cancellation at rest). So
   //   K += R^ (K0 U - Y) W   in the 12 corner columns only.
   // P = K0 U as a sum over column blocks, 3N x 3 times 3 x 3 each: small
   // fixed-size products over contiguous columns (a plain K0 * U goes

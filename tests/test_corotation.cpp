@@ -12,17 +12,9 @@
 // rest control points are the corners and the edge midpoints. The strain of
 // a P2 field is linear, so the integrand is quadratic and the 4-point rule
 // with a = (5 + 3 sqrt 5)/20, b = (5 - sqrt 5)/20 is exact.
-#include <gtest/gtest.h>
-
-// Until bbfem::bbfem links bbfem::materials (the top level adds
-// materials/), this file is globbed into the test list without the header
-// on its include path: compile a skipped placeholder instead of breaking
-// the build. Remove this guard once materials/ is wired in.
-#if !__has_include("corotation.hpp")
-TEST(Corotation, NotBuilt) { GTEST_SKIP() << "materials/ is not linked into bbfem yet"; }
-#else
-
 #include "corotation.hpp"
+
+#include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 
@@ -49,15 +41,23 @@ double uniform(std::mt19937& rng, double a, double b) {
   return std::uniform_real_distribution<double>(a, b)(rng);
 }
 Eigen::Vector3d random_vector(std::mt19937& rng) {
-  return Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng));
+  // One draw per statement: the order of evaluation of function arguments
+  // is unspecified (GCC and Clang differ), and the tests must see the same
+  // numbers with either compiler.
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) v(i) = gaussian(rng);
+  return v;
 }
 Eigen::Matrix3d random_rotation(std::mt19937& rng) {
-  Eigen::Quaterniond q(gaussian(rng), gaussian(rng), gaussian(rng), gaussian(rng));
-  return q.normalized().toRotationMatrix();
+  Eigen::Vector4d c;
+  for (int i = 0; i < 4; ++i) c(i) = gaussian(rng);
+  return Eigen::Quaterniond(c(0), c(1), c(2), c(3)).normalized().toRotationMatrix();
 }
 /// Rotation by a large angle (>= 0.5 rad) about a random axis.
 Eigen::Matrix3d large_rotation(std::mt19937& rng) {
-  return Eigen::AngleAxisd(uniform(rng, 0.5, 3.0), random_vector(rng).normalized()).toRotationMatrix();
+  const double angle = uniform(rng, 0.5, 3.0);
+  const Eigen::Vector3d axis = random_vector(rng).normalized();
+  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }
 
 /// Rest barycentric gradients, independent of the library: lambda_{1..3} =
@@ -429,7 +429,9 @@ void check_tangents_against_fd(std::mt19937& rng, bool inverted, double* worst_e
   NodeVector<N> x;
   if (!inverted) {
     do {  // large rotation + stretch, not inverted (det F well above 0)
-      x = deformed<N>(rng, e, uniform(rng, 0.1, 0.3), large_rotation(rng), random_vector(rng));
+      const double delta = uniform(rng, 0.1, 0.3);
+      const Eigen::Matrix3d Q = large_rotation(rng);
+      x = deformed<N>(rng, e, delta, Q, random_vector(rng));
     } while (corner_F(e, x).determinant() < 0.2);
   } else {
     // Push corner 3 through the opposite face: to a fraction alpha of its
@@ -438,12 +440,15 @@ void check_tangents_against_fd(std::mt19937& rng, bool inverted, double* worst_e
     const Eigen::Vector3d n =
         (e.corners.col(1) - e.corners.col(0)).cross(e.corners.col(2) - e.corners.col(0)).normalized();
     const double height = n.dot(e.corners.col(3) - e.corners.col(0));
-    const double alpha = uniform(rng, 0.3, 0.6);
-    Mat34 c = e.corners;
-    c.col(3) -= (1 + alpha) * height * n;
-    NodeVector<N> y = rest_nodes<N>(c);
-    y += 0.05 * e.size * random_field<N>(rng) / std::sqrt(3.0);
-    x = rigid_motion<N>(y, large_rotation(rng), random_vector(rng));
+    do {  // det F = -alpha before the perturbation; keep it well below 0
+      const double alpha = uniform(rng, 0.3, 0.6);
+      Mat34 c = e.corners;
+      c.col(3) -= (1 + alpha) * height * n;
+      NodeVector<N> y = rest_nodes<N>(c);
+      y += 0.05 * e.size * random_field<N>(rng) / std::sqrt(3.0);
+      const Eigen::Matrix3d Q = large_rotation(rng);
+      x = rigid_motion<N>(y, Q, random_vector(rng));
+    } while (corner_F(e, x).determinant() > -0.15);
   }
   CorotationOptions o;  // threshold 0
   const double det = corner_F(e, x).determinant();
@@ -491,8 +496,11 @@ TEST(Corotation, ExactEqualsWarpedAtRestAndRigidMotion) {
   auto check = [&](auto e) {
     constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
     for (int k = 0; k < 3; ++k) {
-      const NodeVector<N> x =
-          k == 0 ? e.X : rigid_motion<N>(e.X, large_rotation(rng), random_vector(rng));
+      NodeVector<N> x = e.X;
+      if (k > 0) {
+        const Eigen::Matrix3d Q = large_rotation(rng);
+        x = rigid_motion<N>(e.X, Q, random_vector(rng));
+      }
       const NodeMatrix<N> Kw = tangent<N>(e, x, {}, false);
       const NodeMatrix<N> Ke = tangent<N>(e, x, {}, true);
       EXPECT_LT((Ke - Kw).norm(), 1e-14 * Kw.norm());
@@ -517,14 +525,16 @@ TEST(Corotation, ForceIsEnergyGradientForP1) {
     const bool inverted = k % 2 == 1;
     NodeVector<4> x;
     do {
-      x = deformed<4>(rng, e, 0.3, large_rotation(rng), random_vector(rng));
+      const Eigen::Matrix3d Q = large_rotation(rng);
+      x = deformed<4>(rng, e, 0.3, Q, random_vector(rng));
     } while (corner_F(e, x).determinant() < 0.2);
     if (inverted) {  // corner 3 through the opposite face, not mirrored
       Mat34 c = e.corners;
       const Eigen::Vector3d n =
           (c.col(1) - c.col(0)).cross(c.col(2) - c.col(0)).normalized();
       c.col(3) -= 1.4 * n.dot(c.col(3) - c.col(0)) * n;
-      x = rigid_motion<4>(rest_nodes<4>(c), large_rotation(rng), random_vector(rng));
+      const Eigen::Matrix3d Q = large_rotation(rng);
+      x = rigid_motion<4>(rest_nodes<4>(c), Q, random_vector(rng));
     }
     CorotationInfo info;
     const NodeVector<4> f = force<4>(e, x, {}, &info);
@@ -571,8 +581,8 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
   // Flattened: det F = 0.02 < threshold 0.1, so the SVD path is used.
   auto flattened = [&](auto e) {
     constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
-    const Eigen::Matrix3d A =
-        random_rotation(rng) * Eigen::Vector3d(1.0, 1.0, 0.02).asDiagonal() * random_rotation(rng);
+    const Eigen::Matrix3d Q1 = random_rotation(rng), Q2 = random_rotation(rng);
+    const Eigen::Matrix3d A = Q1 * Eigen::Vector3d(1.0, 1.0, 0.02).asDiagonal() * Q2;
     NodeVector<N> x;
     for (int i = 0; i < N; ++i) x.template segment<3>(3 * i) = A * e.X.template segment<3>(3 * i);
     x.template tail<3 * N - 12>() += 0.02 * e.size * random_field<N>(rng).template tail<3 * N - 12>();
@@ -703,5 +713,3 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
 }
 
 }  // namespace
-
-#endif  // __has_include("corotation.hpp")
