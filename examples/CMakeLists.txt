@@ -4,6 +4,8 @@ add_executable(bbfem_cli
   bbfem/scene_setup.cpp
   bbfem/run_static.cpp
   bbfem/run_dynamic.cpp
+  bbfem/compare.cpp
+  bbfem/svg_plot.cpp
   bbfem/outputs.cpp
   bbfem/mesh_commands.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)

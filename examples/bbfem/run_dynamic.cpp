@@ -16,8 +16,6 @@
 
 namespace bbfem::cli {
 
-namespace {
-
 MechanicalOptions mechanical_options(const Scene& s) {
   MechanicalOptions o;
   o.model = s.material.model;
@@ -27,6 +25,15 @@ MechanicalOptions mechanical_options(const Scene& s) {
   o.damping_stiffness = s.damping_stiffness;
   return o;
 }
+
+std::vector<double> output_times(const TimeSpec& time) {
+  std::vector<double> out;
+  const long count = std::lround(std::ceil(time.end / time.output_every - 1e-9));
+  for (long k = 1; k <= count; ++k) out.push_back(std::min(time.end, k * time.output_every));
+  return out;
+}
+
+namespace {
 
 /// Prints a progress line at most every 2 s (and only for runs that last
 /// longer than that), overwriting itself on a terminal.
@@ -86,12 +93,10 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   record(0.0);
 
   Progress progress;
-  const double end = scene.time.end, every = scene.time.output_every;
+  const double end = scene.time.end;
   std::string failure;
-  const long outputs = std::lround(std::ceil(end / every - 1e-9));
   try {
-    for (long k = 1; k <= outputs; ++k) {
-      const double t_out = std::min(end, k * every);
+    for (double t_out : output_times(scene.time)) {
       stepper->advance_to(t_out, u, v);
       record(t_out);
       out.flush();
