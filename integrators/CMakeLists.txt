@@ -1,5 +1,10 @@
-# Time integrators: fixed-step implicit Euler here, SUNDIALS adapters later.
-# The only module that may include SUNDIALS headers.
+# Time integrators: fixed-step implicit Euler and the SUNDIALS adapters (IDA,
+# ARKODE ARKStep). The only module that may include SUNDIALS headers.
+#
+# SUNDIALS is linked PRIVATE; for a static bbfem_integrators the exported
+# targets still name SUNDIALS:: targets (as link-only dependencies), so the
+# package config must find_dependency(SUNDIALS).
+find_package(SUNDIALS 6.4 REQUIRED)
 file(GLOB BBFEM_INTEGRATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(bbfem_integrators ${BBFEM_INTEGRATOR_SOURCES})
 add_library(bbfem::integrators ALIAS bbfem_integrators)
@@ -7,5 +12,7 @@ set_target_properties(bbfem_integrators PROPERTIES EXPORT_NAME integrators POSIT
 target_include_directories(bbfem_integrators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/bbfem>)
-target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem)
+target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem PRIVATE
+  SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse
+  SUNDIALS::sunlinsolklu SUNDIALS::sunnonlinsolnewton)
 target_compile_options(bbfem_integrators PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

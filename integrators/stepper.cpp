@@ -1,5 +1,7 @@
 #include "stepper.hpp"
 
+#include "arkode_stepper.hpp"
+#include "ida_stepper.hpp"
 #include "implicit_euler.hpp"
 
 #include <stdexcept>
@@ -64,10 +66,14 @@ class ImplicitEulerStepper final : public Stepper {
 }  // namespace
 
 std::unique_ptr<Stepper> make_stepper(const IntegratorSpec& spec, MechanicalSystem& system, LinearSolver& solver,
-                                      const Eigen::VectorXd& /*u0*/, const Eigen::VectorXd& /*v0*/) {
+                                      const Eigen::VectorXd& u0, const Eigen::VectorXd& v0) {
   switch (spec.method) {
     case IntegratorSpec::Method::implicit_euler:
       return std::make_unique<ImplicitEulerStepper>(spec, system, solver);
+    case IntegratorSpec::Method::ida:
+      return std::make_unique<IdaStepper>(system, solver, ida_options(spec), u0, v0);
+    case IntegratorSpec::Method::arkode:
+      return std::make_unique<ArkodeStepper>(system, arkode_options(spec), u0, v0);
     default: break;
   }
   throw std::invalid_argument("make_stepper: this method has no stepper in this build");

@@ -9,7 +9,9 @@
 #pragma once
 
 #include "linear_solver.hpp"
+#include "mechanical_system.hpp"
 #include "sparse_matrix.hpp"
+#include "stepper.hpp"
 
 #include <Eigen/Core>
 #include <sundials/sundials_context.h>
@@ -116,6 +118,19 @@ struct ErrorMessage {
   static void handler(int error_code, const char* module, const char* function, char* msg,
                       void* user_data) noexcept;
 };
+
+/// Throws RecoverableError when y has a non-finite entry.
+void require_finite(const Eigen::Ref<const Eigen::VectorXd>& y);
+/// Throws RecoverableError when the latest force evaluation of the system
+/// met more than max_inverted inverted elements (max_inverted < 0: no limit).
+void require_inverted_at_most(const MechanicalSystem& system, int max_inverted);
+
+/// The message of a failed solve, e.g. "IDASolve failed with flag -4
+/// (IDA_CONV_FAIL) at t = 0.0123, after 52 steps, 130 Newton iterations,
+/// 12 convergence failures, 3 error-test failures: <SUNDIALS' message>",
+/// with the reason of the last recoverable callback failure when there was one.
+std::string solve_failure(const char* function, int flag, const std::string& flag_name, double t,
+                          const StepperStatus& status, const ErrorMessage& message, const CallbackGuard& guard);
 
 // ---- Linear solves ----
 

@@ -223,32 +223,33 @@ void validate_located(const TetMesh& mesh, const std::string& source,
   }
 }
 
-std::size_t drop_unused_vertices(TetMesh& mesh, std::vector<long long>* labels,
-                                 long long* first_removed) {
-  std::vector<int> new_index(mesh.vertices.size(), -1);
+std::vector<int> drop_mid_edge_nodes(TetMesh& mesh, const std::vector<char>& mid_edge) {
+  std::vector<char> drop(mesh.vertices.size(), 0);
+  for (std::size_t i = 0; i < mid_edge.size() && i < drop.size(); ++i) drop[i] = mid_edge[i];
   for (const Tet& tet : mesh.tets)
-    for (const int v : tet) new_index[v] = 0;
-  std::size_t kept = 0;
-  long long first = -1;
-  for (std::size_t i = 0; i < new_index.size(); ++i) {
-    if (new_index[i] < 0) {
-      if (first < 0) first = static_cast<long long>(i);
-      continue;
-    }
-    new_index[i] = static_cast<int>(kept);
-    mesh.vertices[kept] = mesh.vertices[i];
-    if (labels) (*labels)[kept] = (*labels)[i];
-    ++kept;
+    for (const int v : tet) drop[v] = 0;
+  std::vector<int> new_index(mesh.vertices.size(), -1);
+  std::vector<int> kept;
+  kept.reserve(mesh.vertices.size());
+  for (std::size_t i = 0; i < drop.size(); ++i) {
+    if (drop[i]) continue;
+    new_index[i] = static_cast<int>(kept.size());
+    mesh.vertices[kept.size()] = mesh.vertices[i];
+    kept.push_back(static_cast<int>(i));
   }
-  const std::size_t removed = mesh.vertices.size() - kept;
-  if (first_removed) *first_removed = first;
-  if (removed == 0) return 0;
-  mesh.vertices.resize(kept);
+  if (kept.size() == mesh.vertices.size()) return kept;
+  mesh.vertices.resize(kept.size());
   mesh.vertices.shrink_to_fit();
-  if (labels) labels->resize(kept);
   for (Tet& tet : mesh.tets)
     for (int& v : tet) v = new_index[v];
-  return removed;
+  return kept;
+}
+
+std::string quadratic_warning(long long count, const std::string& one, const std::string& many,
+                              std::size_t dropped) {
+  return (count == 1 ? "1 " + one + " read as its 4 corners"
+                     : std::to_string(count) + " " + many + " read as their 4 corners") +
+         " (" + plural(static_cast<long long>(dropped), "mid-edge node", "mid-edge nodes") + " dropped)";
 }
 
 }  // namespace mesh_io_detail

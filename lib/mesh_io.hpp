@@ -49,8 +49,9 @@ TetMesh read_medit(std::istream& in, const std::string& source);
 /// triangles and quadrangles (of any order) are skipped; other 3-D elements
 /// (hexahedra, prisms, pyramids, higher-order tets) are an error, as is an
 /// unknown element type. Node tags may be sparse and in any order: vertices
-/// are the nodes in the file's order, less those that no tetrahedron uses
-/// (dropped with a warning, so the mid-edge nodes of 10-node tets go). 4.1
+/// are the nodes in the file's order, all of them (used or not, as in
+/// read_medit) except the mid-edge nodes of 10-node tets that are no tet's
+/// corner. 4.1
 /// node and element entity blocks, $Entities and $PhysicalNames are checked
 /// and their contents dropped; sections gmsh may add ($Periodic, $NodeData,
 /// $Comments, ...) are skipped up to their $End line, which must be there.
@@ -65,8 +66,9 @@ TetMesh read_gmsh(std::istream& in, const std::string& source,
 /// then one line per tet "<number> <nodes> [attributes]". Points are numbered
 /// consecutively from 0 or 1, as the first point says; the .ele uses the same
 /// base. '#' starts a comment; every entry is on one line, with no extra
-/// fields. 10-node tets are read as their 4 corners, with a warning; points
-/// that no tet uses are dropped, with a warning. Corner order is kept as is
+/// fields. 10-node tets are read as their 4 corners, with a warning, and
+/// their mid-edge points that are no tet's corner are dropped; all other
+/// points are kept, used or not. Corner order is kept as is
 /// (TetGen's tets have the 4th corner on the positive side of 1-2-3).
 TetMesh read_tetgen(std::istream& node, std::istream& ele, const std::string& node_source,
                     const std::string& ele_source, std::vector<std::string>* warnings = nullptr);
@@ -83,11 +85,12 @@ TetMesh read_tetgen(const std::string& path, std::vector<std::string>* warnings 
 /// type). Cells of type 10 (tetra) are read; type 24 (quadratic tetra) as
 /// its 4 corners, with a warning; 0-, 1- and 2-D cells are skipped, with a
 /// warning; any other 3-D cell is an error (mixed meshes are not supported).
-/// Points that no tet uses are dropped, with a warning. Point and cell data,
+/// All points are kept, used or not, but for the mid-edge points of
+/// quadratic tets that are no tet's corner. Point and cell data,
 /// comments, processing instructions and unknown elements are skipped; an
-/// <AppendedData> element ends the scan. Binary (base64) and appended data
-/// arrays, compressed files, CDATA and DOCTYPE are rejected with a message
-/// saying so. The XML is checked for well-formedness by a small scanner of
+/// <AppendedData> element ends the scan. Binary (base64, compressed or not)
+/// and appended data arrays among those read, CDATA and DOCTYPE are rejected
+/// with a message saying so. The XML is checked for well-formedness by a small scanner of
 /// its own (tags, attributes, the five predefined and numeric entities).
 TetMesh read_vtu_mesh(std::istream& in, const std::string& source,
                       std::vector<std::string>* warnings = nullptr);

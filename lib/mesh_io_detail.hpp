@@ -49,6 +49,11 @@ std::string quoted(std::string_view token);
 /// cut number would read as a different one.
 std::string number_text(std::string_view token);
 
+/// "1 point", "3 points".
+inline std::string plural(long long n, const std::string& one, const std::string& many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 /// The lower-case extension of `path` ("" when none), e.g. ".msh".
 std::string lower_extension(const std::string& path);
 
@@ -182,11 +187,17 @@ void validate_located(const TetMesh& mesh, const std::string& source,
                       const std::vector<LineNumber>& tet_lines, LineNumber fallback_line,
                       const Naming& naming);
 
-/// Removes the vertices that no tet uses, keeping the others in their order
-/// and renumbering the tets; `labels` (one per vertex, when not null) is
-/// compacted the same way. Returns how many were removed and, in
-/// `first_removed`, the old index of the first one (-1 if none).
-std::size_t drop_unused_vertices(TetMesh& mesh, std::vector<long long>* labels,
-                                 long long* first_removed);
+/// Quadratic tets are read as their corners, and their mid-edge nodes are
+/// then no vertices of the mesh: removes the vertices marked in `mid_edge`
+/// (one flag per vertex, or empty for none) that no tet uses as a corner.
+/// All other vertices, used or not, are kept in their order (as the medit
+/// reader keeps them all), and the tets are renumbered. Returns the old index
+/// of each vertex kept.
+std::vector<int> drop_mid_edge_nodes(TetMesh& mesh, const std::vector<char>& mid_edge);
+
+/// The warning on quadratic tets read as their corners: "<count> <what> read
+/// as their 4 corners (<dropped> mid-edge nodes dropped)".
+std::string quadratic_warning(long long count, const std::string& one, const std::string& many,
+                              std::size_t dropped);
 
 }  // namespace bbfem::mesh_io_detail

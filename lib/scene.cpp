@@ -624,9 +624,6 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 // line when the feature lands.
 void check_supported(const Scene& s) {
   const IntegratorSpec& in = s.integrator;
-  if (s.mesh.kind == MeshSpec::Kind::surface) unsupported(s, "mesh.surface", "surface meshing");
-  if (in.method == Method::ida || in.method == Method::arkode)
-    unsupported(s, "integrator.method", "'" + name_of(kMethods, in.method) + "'");
   if (in.method != Method::static_solve) return;
   if (s.material.model != Model::linear)
     unsupported(s, "material.model", "a static solve with '" + name_of(kModels, s.material.model) + "'");

@@ -66,6 +66,7 @@ void check_surface_mesh_options(const SurfaceMeshOptions& o, const std::string& 
     fail("cell_radius_edge_ratio must be a finite number >= 2");
   if (!(o.feature_angle >= 0 && o.feature_angle <= 180))
     fail("feature_angle must lie in [0, 180] degrees (0: no sharp features)");
+  if (!(o.sliver_bound >= 0 && o.sliver_bound < 90)) fail("sliver_bound must lie in [0, 90) degrees");
   if (o.odt && o.lloyd) fail("choose at most one of ODT and Lloyd optimisation");
 }
 
@@ -129,7 +130,7 @@ std::uint64_t surface_mesh_key(const std::string& path, const SurfaceMeshOptions
     << " cell_radius_edge_ratio=" << hex_double(o.cell_radius_edge_ratio)
     << " feature_angle=" << hex_double(o.feature_angle) << " edge_size=" << hex_double(o.edge_size)
     << " seed=" << o.seed << " odt=" << o.odt << " lloyd=" << o.lloyd << " perturb=" << o.perturb
-    << " exude=" << o.exude;
+    << " exude=" << o.exude << " sliver_bound=" << hex_double(o.sliver_bound);
   const std::string tail = s.str();
   return fnv1a64(tail.data(), tail.size(), h);
 }

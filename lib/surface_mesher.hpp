@@ -32,15 +32,22 @@ struct SurfaceMeshOptions {
   double cell_radius_edge_ratio = 3;  ///< upper bound on circumradius / shortest edge, >= 2
   /// Surface edges whose two faces' normals differ by more than this angle
   /// (degrees) are protected as sharp features (kept exactly, e.g. a cube's
-  /// edges); 0 turns feature detection off. Protected edges are sampled
-  /// at edge_size (0: facet_size).
-  double feature_angle = 60;
+  /// edges: 60 is CGAL's usual choice for CAD shapes). 0, the default, turns
+  /// feature detection off: on scanned or organic shapes (CGAL's elephant
+  /// has ~380 such edges at 60) the protection balls multiply the tet count
+  /// and leave slivers that perturbation cannot remove. Protected edges are
+  /// sampled at edge_size (0: facet_size).
+  double feature_angle = 0;
   double edge_size = 0;
   unsigned seed = 0;  ///< CGAL's random generator is reset to this before meshing
   bool odt = false;    ///< global optimisation by Optimal Delaunay Triangulation
   bool lloyd = false;  ///< global optimisation by Lloyd smoothing (not with odt)
   bool perturb = true; ///< sliver perturbation
   bool exude = true;   ///< sliver exudation
+  /// Perturbation and exudation work on tets with a dihedral angle below
+  /// this (degrees) and stop when none is left or none can be improved; 0
+  /// asks for the best they can do, which can take minutes.
+  double sliver_bound = 10;
 };
 
 /// What check_surface found about a surface that passed every check.

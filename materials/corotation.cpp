@@ -33,15 +33,18 @@
 //     (no per-point stiffness re-integration), and the exact tangent only
 //     involves the 12 corner DOFs.
 // The price is that for N = 10 the force is not exactly the gradient of
-// E = 1/2 u^T K0 u (u = R^T x - X): dE/dx - f = -sum_j (dR/dx_j terms)
-//   = -(e_j . W^T tau), tau = sum_i z_i x (K0 u)_i, z_i = R^T x_i,
-// the torque of the corotated internal forces. K0 kills rigid rotations
+// E = 1/2 u^T K0 u (u = R^T x - X): with w_j the rotation rate of corner
+// DOF j (dR/dx_j = R [w_j]x, columns of W below),
+//   dE/dx_j - f_j = u^T K0 (dR^/dx_j)^T x = -w_j . tau,
+//   tau = sum_i z_i x (K0 u)_i,  z_i = R^T x_i,
+// the torque of the corotated internal forces (checked against finite
+// differences to ~1e-9 relative, see the tests). K0 kills rigid rotations
 // about X, so tau = sum_i u_i x (K0 u)_i. For P1, u is linear with the
 // symmetric gradient S - I (polar!) and for an isotropic K0 the stress
 // commutes with it, so tau = 0 and f = dE/dx exactly. For P2, u also has a
 // quadratic part whose gradient is not symmetric, so tau = O(|u|^2) != 0:
 // the mismatch is second order in the deformation (first order relative to
-// the force). The tests measure it.
+// the force; measured 0.1-0.3 relative at 10% deformation).
 
 #include "corotation.hpp"
 

@@ -46,8 +46,9 @@ struct Rotation {
 /// negative threshold never lets Newton return a reflection): SVD with the
 /// reflection fix of Irving, Teran & Fedkiw 2004, so det R = +1 always and S
 /// may have one negative eigenvalue (the smallest singular value, negated).
-/// Should Newton not converge in 30 iterations (not seen in practice: it
-/// needs < 10 for condition numbers up to 1e16), the SVD is used as well.
+/// Should Newton not converge in 30 iterations, the SVD is used as well
+/// (measured: <= 10 iterations for condition numbers of F up to 1e14; only
+/// a few F with condition number 1e16 needed the fallback).
 Rotation rotation_of(const Eigen::Matrix3d& F, double threshold);
 
 struct CorotationOptions {
@@ -75,6 +76,8 @@ struct CorotationInfo {
 ///   exact:            warped + the dR/dx terms (Barbic 2012), nonzero only
 ///                     in the 12 corner columns; not symmetric in general
 ///                     (it is for P1 with an isotropic K0, where f = dE/dx).
+///                     Cost measured (force + tangent, one core, -O3):
+///                     ~1.7-2x the warped evaluation for N = 4 and N = 10.
 /// X: rest positions of the N control points, x: current positions (node i
 /// at 3i..3i+2, corners first); K0: rest linear stiffness; grad_lambda: rest
 /// barycentric gradients. Instantiated for N = 4 and N = 10.
@@ -86,9 +89,15 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
                                   NodeMatrix<N>* K = nullptr);
 
 /// Elastic energy 1/2 (R^T x - X)^T K0 (R^T x - X), same R as the force.
-/// For N = 4 with an isotropic K0 the force above is exactly its gradient;
-/// for N = 10 it is not (R is taken from the corners only), the difference
-/// being second order in the deformation (see corotation.cpp).
+/// For N = 4 with an isotropic K0 the force above is exactly its gradient.
+/// For N = 10 it is not (R is taken from the corners only):
+///   dE/dx = f - W^T tau,  tau = sum_i u_i x (K0 u)_i,  u = R^T x - X,
+/// W the 3 x 12 map from corner motions to the rotation rate (see
+/// corotation.cpp). The mismatch is second order in the deformation,
+/// i.e. first order relative to f: measured |dE/dx - f| / |f| ~ 0.1-0.3 at
+/// displacements of 10% of the element size, ~1e-3 at 0.1%. So a P2
+/// corotational force is not conservative; energy balances computed with
+/// this E drift accordingly.
 template <int N>
 double corotational_energy(const NodeMatrix<N>& K0, const NodeVector<N>& X,
                            const NodeVector<N>& x,

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages bbfem builds and tests with (run as root).
+# libcgal-demo only brings the sample surfaces (elephant, bunny, ...) that the
+# surface-meshing tests and the elephant example extract at test time.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libeigen3-dev libsuitesparse-dev libsundials-dev libcgal-dev libgmp-dev libmpfr-dev \
-  nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev >/dev/null
+  nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
+  libcgal-demo >/dev/null
 echo "bbfem: dependencies installed"

@@ -380,18 +380,21 @@ TEST(Corotation, RigidMotionHasNoForceNorEnergy) {
   }
   auto check = [&](auto e) {
     constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
-    for (const Eigen::Matrix3d& Q : rotations) {
-      const Eigen::Vector3d t = random_vector(rng);
+    for (std::size_t r = 0; r < rotations.size(); ++r) {
+      const Eigen::Matrix3d& Q = rotations[r];
+      // Translations of the element's size, and far away (1e3 sizes).
+      const Eigen::Vector3d t = (r % 2 ? 1e3 : 1.0) * random_vector(rng);
       const NodeVector<N> x = rigid_motion<N>(e.X, Q, t);
       const double scale = e.K0.norm() * std::max(e.X.norm(), x.norm());
       CorotationInfo info;
       const NodeVector<N> f = force<N>(e, x, CorotationOptions{}, &info);
       EXPECT_FALSE(info.used_svd);
+      // Measured <= 1.4e-16 relative (and E <= 1.3e-32): u is measured from
+      // the corner centroids, so it stays at round-off size eps |x| instead
+      // of carrying the translation through K0's inexact null space.
       EXPECT_LT(f.norm(), 1e-14 * scale);
       const double E = bbfem::corotational_energy<N>(e.K0, e.X, x, e.G, 0.0);
-      // Round-off: K0 annihilates translations only to ~eps ||K0||, so the
-      // energy of u = R^T t is ~eps ||K0|| ||t||^2, not eps^2.
-      EXPECT_LT(std::abs(E), 1e-15 * scale * std::max(e.X.norm(), x.norm()));
+      EXPECT_LT(std::abs(E), 1e-29 * scale * std::max(e.X.norm(), x.norm()));
       // The ghost force of the linear model is of order one.
       const NodeVector<N> linear = e.K0 * (x - e.X);
       EXPECT_GT(linear.norm(), 1e-2 * e.K0.norm() * e.size);
@@ -561,11 +564,15 @@ TEST(Corotation, ForceVersusEnergyGradientForP2IsSecondOrder) {
       const double diff = (fd_energy_gradient<10>(e, x, 0.0) - f).norm();
       const double rel = diff / f.norm();
       std::printf("P2 element %d, delta %.0e: |dE/dx - f| / |f| = %.3e\n", k, delta, rel);
-      if (previous > 0) {
-        EXPECT_GT(previous / diff, 60.0);
-        EXPECT_LT(previous / diff, 160.0);
-        EXPECT_GT(previous_rel / rel, 6.0);
-        EXPECT_LT(previous_rel / rel, 16.0);
+      if (delta == 1e-2) {  // 1e-1 -> 1e-2: higher-order terms still visible
+        EXPECT_GT(previous / diff, 50.0);
+        EXPECT_LT(previous / diff, 200.0);
+      }
+      if (delta == 1e-3) {  // asymptotic: 100x in absolute, 10x relative to |f|
+        EXPECT_GT(previous / diff, 80.0);
+        EXPECT_LT(previous / diff, 125.0);
+        EXPECT_GT(previous_rel / rel, 8.0);
+        EXPECT_LT(previous_rel / rel, 12.5);
       }
       if (delta == 1e-1) {
         EXPECT_GT(rel, 1e-4);  // really nonzero
@@ -573,6 +580,39 @@ TEST(Corotation, ForceVersusEnergyGradientForP2IsSecondOrder) {
       previous = diff;
       previous_rel = rel;
     }
+  }
+}
+
+TEST(Corotation, EnergyGradientMismatchIsTheTorqueTerm) {
+  // dE/dx_j - f_j = -w_j . tau with dR/dx_j = R [w_j]x (corner DOFs only;
+  // zero on edge DOFs) and tau = sum_i u_i x (K0 u)_i, u = R^T x - X.
+  // Here w_j comes from central differences of rotation_of, independently
+  // of the tangent code.
+  std::mt19937 rng(10);
+  for (int k = 0; k < 5; ++k) {
+    const Element<10> e = random_element<10>(rng);
+    const Eigen::Matrix3d Q = large_rotation(rng);
+    const NodeVector<10> x = deformed<10>(rng, e, 0.1, Q, random_vector(rng));
+    auto rotation = [&](const NodeVector<10>& y) { return bbfem::rotation_of(corner_F(e, y), 0.0).R; };
+    const Eigen::Matrix3d R = rotation(x);
+    NodeVector<10> u;
+    for (int i = 0; i < 10; ++i)
+      u.segment<3>(3 * i) = R.transpose() * x.segment<3>(3 * i) - e.X.segment<3>(3 * i);
+    const NodeVector<10> y = e.K0 * u;
+    Eigen::Vector3d tau = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 10; ++i) tau += u.segment<3>(3 * i).cross(y.segment<3>(3 * i));
+    NodeVector<10> predicted = NodeVector<10>::Zero();
+    const double step = 1e-6 * e.size;
+    for (int j = 0; j < 12; ++j) {
+      NodeVector<10> xp = x, xm = x;
+      xp(j) += step;
+      xm(j) -= step;
+      const Eigen::Matrix3d W = R.transpose() * (rotation(xp) - rotation(xm)) / (2 * step);
+      predicted(j) = -Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)).dot(tau);
+    }
+    const NodeVector<10> mismatch = fd_energy_gradient<10>(e, x, 0.0) - force<10>(e, x, {});
+    EXPECT_GT(mismatch.norm(), 1e-3 * force<10>(e, x, {}).norm());
+    EXPECT_LT((mismatch - predicted).norm(), 1e-6 * mismatch.norm());
   }
 }
 

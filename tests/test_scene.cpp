@@ -453,12 +453,9 @@ INSTANTIATE_TEST_SUITE_P(Rules, MalformedScene, testing::ValuesIn(kMalformed),
 
 TEST(Scene, CheckSupportedNamesWhatIsMissing) {
   EXPECT_EQ(support_error(R"({"mesh": {"file": "a.msh"}})"), "");
-  EXPECT_EQ(support_error(R"({"mesh": {"surface": "a.off", "cell_size": 1}})"),
-            "a.json: mesh.surface: surface meshing is not supported yet");
-  EXPECT_EQ(support_error(with(R"("integrator": {"method": "ida"})")),
-            "a.json: integrator.method: 'ida' is not supported yet");
-  EXPECT_EQ(support_error(with(R"("integrator": {"method": "arkode"})")),
-            "a.json: integrator.method: 'arkode' is not supported yet");
+  EXPECT_EQ(support_error(R"({"mesh": {"surface": "a.off", "cell_size": 1}})"), "");
+  EXPECT_EQ(support_error(with(R"("integrator": {"method": "ida"})")), "");
+  EXPECT_EQ(support_error(with(R"("integrator": {"method": "arkode"})")), "");
   EXPECT_EQ(support_error(with(R"("integrator": {"method": "implicit-euler"}, "material": {"model": "corotational"},
                                  "damping": {"mass": 0.1}, "initial": {"scale": [1, 1, -1]})")),
             "");

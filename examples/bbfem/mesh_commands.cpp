@@ -135,7 +135,8 @@ int mesh_command(const std::vector<std::string>& args) {
   }
 
   Timer timer;
-  std::cerr << "meshing " << surface << " with " << surface_mesher_version() << "\n" << std::flush;
+  if (surface_meshing_available())
+    std::cerr << "meshing " << surface << " with " << surface_mesher_version() << "\n" << std::flush;
   SurfaceMeshReport report;
   const TetMesh mesh = mesh_surface(surface, o, &report);
   const double seconds = timer.seconds();

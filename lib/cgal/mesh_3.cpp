@@ -282,8 +282,8 @@ TetMesh cgal_mesh_surface(const std::string& path, const SurfaceMeshOptions& opt
     // No time limits: they would make the result depend on the machine.
     if (o.odt) CGAL::odt_optimize_mesh_3(c3t3, domain, P::time_limit = 0);
     if (o.lloyd) CGAL::lloyd_optimize_mesh_3(c3t3, domain, P::time_limit = 0);
-    if (o.perturb) CGAL::perturb_mesh_3(c3t3, domain, P::time_limit = 0);
-    if (o.exude) CGAL::exude_mesh_3(c3t3, P::time_limit = 0);
+    if (o.perturb) CGAL::perturb_mesh_3(c3t3, domain, P::time_limit = 0, P::sliver_bound = o.sliver_bound);
+    if (o.exude) CGAL::exude_mesh_3(c3t3, P::time_limit = 0, P::sliver_bound = o.sliver_bound);
     report.seconds_optimize = timer.seconds();
   } catch (const std::exception& e) {
     fail(path, std::string("Mesh_3 failed: ") + e.what());
