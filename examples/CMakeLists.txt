@@ -14,7 +14,7 @@ target_compile_options(bbfem_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -W
 install(TARGETS bbfem_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Teaching programs: one idea each, each run as a test.
-foreach(example squashed_cube twisted_bar)
+foreach(example squashed_cube twisted_bar cantilever_vibration)
   add_executable(${example} teaching/${example}.cpp)
   target_link_libraries(${example} PRIVATE bbfem::integrators)
   if(BBFEM_BUILD_TESTS)

@@ -56,7 +56,8 @@ void validate(const ArkodeOptions& o) {
 }
 
 int table_order(const std::string& name) {
-  ARKodeButcherTable B = check_created(ARKodeButcherTable_LoadDIRKByName(name.c_str()), "ARKodeButcherTable_LoadDIRKByName");
+  ARKodeButcherTable B =
+      check_created(ARKodeButcherTable_LoadDIRKByName(name.c_str()), "ARKodeButcherTable_LoadDIRKByName");
   const int q = B->q;
   ARKodeButcherTable_Free(B);
   return q;
@@ -77,6 +78,8 @@ struct ArkodeStepper::Impl {
   const int n;
   int order = 0;
   double t = 0;  // the latest output time
+  CallbackGuard guard;
+  ErrorMessage message;
 
   // Declared in dependency order: destroyed in reverse, ARKODE memory first.
   Context context;
@@ -86,8 +89,6 @@ struct ArkodeStepper::Impl {
   LinearSolverTimes times, mass_times;
   LinearSolverPtr linear_solver, mass_solver;
   ArkodeMem mem;
-  CallbackGuard guard;
-  ErrorMessage message;
 
   Eigen::VectorXd u, v, f, work, damping;
   CscMatrix K, B;

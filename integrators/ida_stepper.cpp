@@ -55,6 +55,8 @@ struct IdaStepper::Impl {
   const IdaOptions options;
   const int n;
   double t = 0;  // the latest output time
+  CallbackGuard guard;
+  ErrorMessage message;
 
   // Declared in dependency order: members are destroyed in reverse, so the
   // IDA memory goes first and the context last.
@@ -66,8 +68,6 @@ struct IdaStepper::Impl {
   LinearSolverPtr linear_solver;
   NonlinearSolverPtr nonlinear_solver;  // only with jacobian_every_step
   IdaMem mem;
-  CallbackGuard guard;
-  ErrorMessage message;
 
   // Work space of the callbacks.
   Eigen::VectorXd u, v, vp, f, work, damping;
@@ -215,8 +215,9 @@ nlohmann::json IdaStepper::settings() const {
           {"max_step", o.max_step},
           {"linear_solver", "SUNLinSol_KLU on the 2n x 2n Newton matrix"},
           {"ordering", ordering_name(o.ordering)},
-          {"jacobian", o.jacobian_every_step ? "every step"
-                                             : "when cj changes by a factor outside (0.6, 1.67) or Newton fails (SUNDIALS default)"},
+          {"jacobian", o.jacobian_every_step
+                           ? "every step"
+                           : "when cj changes by a factor outside (0.6, 1.67) or Newton fails (SUNDIALS default)"},
           {"max_inverted_elements", o.max_inverted_elements}};
 }
 

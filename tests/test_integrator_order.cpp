@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace bbfem {
@@ -66,7 +67,7 @@ double measure_order(const char* name, const Mode& mode, const Run& run, const s
                      double expected) {
   std::vector<double> errors;
   for (int N : steps) errors.push_back(run(mode, N));
-  std::printf("%-34s", name);
+  std::printf("%-40s", name);
   for (std::size_t k = 0; k < steps.size(); ++k) std::printf("  N=%-4d err %.3e", steps[k], errors[k]);
   double worst = expected;
   for (std::size_t k = 1; k < steps.size(); ++k) {
@@ -87,9 +88,10 @@ double implicit_euler_error(const Mode& m, int N) {
   return m.error(u, v);
 }
 
-double arkode_error(const Mode& m, int N) {
+double arkode_error(const Mode& m, int N, const std::string& table) {
   MechanicalSystem s(m.model, MechanicalOptions{}, Eigen::VectorXd::Zero(m.model.num_free()));
   ArkodeOptions o;
+  o.table = table;
   o.fixed_step = m.period() / N;
   ArkodeStepper ark(s, o, m.phi, Eigen::VectorXd::Zero(m.phi.size()));
   Eigen::VectorXd u, v;
@@ -138,10 +140,24 @@ TEST(IntegratorOrder, ImplicitEulerIsFirstOrder) {
   EXPECT_NEAR(order, 1.0, 0.15);
 }
 
-TEST(IntegratorOrder, ArkodeEsdirk436IsFourthOrder) {
+TEST(IntegratorOrder, ArkodeTablesHaveTheirNominalOrders) {
   const Mode mode;
-  const double order = measure_order("ARKODE ESDIRK436L2SA (fixed h)", mode, arkode_error, {16, 32, 64}, 4.0);
-  EXPECT_NEAR(order, 4.0, 0.3);
+  struct Case {
+    const char* table;
+    int order;
+    std::vector<int> steps;  // errors between about 1e-3 and 1e-9
+  };
+  const Case cases[] = {{"ARKODE_ESDIRK436L2SA_6_3_4", 4, {16, 32, 64}},  // the default
+                        {"ARKODE_SDIRK_2_1_2", 2, {64, 128, 256}},
+                        {"ARKODE_ESDIRK324L2SA_4_2_3", 3, {32, 64, 128}},
+                        {"ARKODE_ESDIRK547L2SA_7_4_5", 5, {8, 16, 32}}};
+  for (const Case& c : cases) {
+    const std::string name = std::string(c.table) + " (fixed h)";
+    const double order = measure_order(name.c_str(), mode,
+                                       [&](const Mode& m, int N) { return arkode_error(m, N, c.table); }, c.steps,
+                                       c.order);
+    EXPECT_NEAR(order, c.order, 0.3) << c.table;
+  }
 }
 
 TEST(IntegratorOrder, IdaBdf1AndBdf2HaveTheirOrders) {

@@ -105,8 +105,9 @@ TEST(Sundials, IdaNewtonMatrixMatchesCentralDifferencesOfTheResidual) {
   const Eigen::MatrixXd J = ida.newton_matrix(0, y, cj);
   EXPECT_EQ(system.counters().tangent_fallbacks, fallbacks_before) << "the exact tangent fell back to the warped one";
   const double h = 1e-6;
-  const Eigen::MatrixXd dFdy = central_differences([&](const Eigen::VectorXd& x) { return ida.residual(0, x, yp); }, y, h);
-  const Eigen::MatrixXd dFdyp = central_differences([&](const Eigen::VectorXd& x) { return ida.residual(0, y, x); }, yp, h);
+  const auto F_of_y = [&](const Eigen::VectorXd& x) { return ida.residual(0, x, yp); };
+  const auto F_of_yp = [&](const Eigen::VectorXd& x) { return ida.residual(0, y, x); };
+  const Eigen::MatrixXd dFdy = central_differences(F_of_y, y, h), dFdyp = central_differences(F_of_yp, yp, h);
   const Eigen::MatrixXd fd = dFdy + cj * dFdyp;
   const double error = worst_column_error(J, fd);
   std::printf("IDA Newton matrix (2n = %d, cj = %g): worst column error against central differences %.2e\n",

@@ -1,0 +1,116 @@
+// Cantilever vibration: fixed-step implicit Euler, IDA and ARKODE side by side.
+//
+//   build/bin/cantilever_vibration            # 3 periods, default settings
+//   build/bin/cantilever_vibration 1e-6       # IDA/ARKODE at rtol 1e-6
+//
+// A steel-stiff beam (L = 1, 0.05 x 0.05 section, E = 1e9, nu = 0.3,
+// rho = 1000, P2 box mesh 20 x 2 x 2) is clamped at x = 0 and released from
+// rest under gravity, so it oscillates about its static sag. Euler-Bernoulli
+// theory gives the first bending frequency
+//   f1 = 1.8751^2 / (2 pi L^2) sqrt(E I / (rho A)) = 8.08 Hz.
+// Each integrator runs the same MechanicalSystem (linear material, no
+// damping); the program measures the frequency of the tip's vertical motion
+// from its zero crossings about the mean, the amplitude decay from the first
+// to the last period (undamped, so any decay is the integrator's numerical
+// damping: backward Euler damps strongly, BDF2 a little, the L-stable ESDIRK
+// barely at this accuracy), and the run time. Exits 0 when every frequency is
+// within 2 % of Euler-Bernoulli.
+#include "stepper.hpp"
+#include "probe.hpp"
+#include "timer.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+using namespace bbfem;
+
+namespace {
+
+struct Measured {
+  double frequency = 0, decay = 0, seconds = 0;
+  long steps = 0;
+};
+
+Measured measure(const Model& model, const Eigen::VectorXd& f_ext, const IntegratorSpec& spec, double end) {
+  MechanicalSystem system(model, MechanicalOptions{}, f_ext);
+  auto klu = make_klu_solver();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_free());
+  Timer timer;
+  auto stepper = make_stepper(spec, system, *klu, zero, zero);
+  const ProbeLocation tip = *locate_point(model.mesh, Vec3(1, 0.025, 0.025));
+  Eigen::VectorXd u = zero, v = zero;
+  std::vector<double> t, z;
+  const int samples = 1200;
+  for (int k = 1; k <= samples; ++k) {
+    const double tk = end * k / samples;
+    stepper->advance_to(tk, u, v);
+    t.push_back(tk);
+    z.push_back(evaluate_field(model, tip, expand_from_free(model, u)).z());
+  }
+  Measured m;
+  m.seconds = timer.seconds();
+  m.steps = stepper->status().steps;
+  double mean = 0;
+  for (double x : z) mean += x / z.size();
+  // Upward zero crossings of z - mean, linearly interpolated.
+  std::vector<double> crossings;
+  for (std::size_t k = 1; k < z.size(); ++k)
+    if (z[k - 1] < mean && z[k] >= mean)
+      crossings.push_back(t[k - 1] + (mean - z[k - 1]) / (z[k] - z[k - 1]) * (t[k] - t[k - 1]));
+  if (crossings.size() >= 2)
+    m.frequency = (crossings.size() - 1) / (crossings.back() - crossings.front());
+  // Peak-to-peak amplitude over the first and the last full period.
+  auto amplitude = [&](double from, double to) {
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k] >= from && t[k] <= to) lo = std::min(lo, z[k]), hi = std::max(hi, z[k]);
+    return hi - lo;
+  };
+  if (crossings.size() >= 3)
+    m.decay = amplitude(crossings[crossings.size() - 2], crossings.back()) / amplitude(crossings[0], crossings[1]);
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double rtol = argc > 1 ? std::atof(argv[1]) : 1e-4;
+  const double L = 1, b = 0.05, E = 1e9, nu = 0.3, rho = 1000;
+  MaterialSpec steel_like;
+  steel_like.young = E;
+  steel_like.poisson = nu;
+  steel_like.density = rho;
+  FixedSpec clamp;
+  clamp.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+  const Model model = make_model(box_mesh(Vec3(L, b, b), {20, 2, 2}), 2, steel_like, {clamp});
+  const Eigen::VectorXd f_ext = restrict_to_free(model, gravity_load(model, Vec3(0, 0, -9.81)));
+
+  const double I = b * b * b * b / 12, A = b * b;
+  const double f1 = 1.8751 * 1.8751 / (2 * M_PI * L * L) * std::sqrt(E * I / (rho * A));
+  const double end = 3.5 / f1;
+
+  IntegratorSpec euler;
+  euler.method = IntegratorSpec::Method::implicit_euler;
+  euler.dt = 1 / (f1 * 200);  // 200 steps per period
+  IntegratorSpec ida;
+  ida.method = IntegratorSpec::Method::ida;
+  ida.rtol = rtol;
+  ida.atol = rtol * 0.1;  // the tip moves ~1e-2: atol in metres and m/s
+  IntegratorSpec arkode = ida;
+  arkode.method = IntegratorSpec::Method::arkode;
+
+  std::printf("Euler-Bernoulli f1 = %.4f Hz; 3.5 periods; IDA/ARKODE rtol %g\n", f1, rtol);
+  std::printf("%-22s %10s %8s %14s %9s %8s\n", "integrator", "f [Hz]", "error", "amplitude decay", "time [s]", "steps");
+  bool ok = true;
+  for (const auto& [name, spec] : {std::pair<const char*, IntegratorSpec>{"implicit Euler h=T/200", euler},
+                                   {"IDA (BDF, order <= 2)", ida},
+                                   {"ARKODE ESDIRK436L2SA", arkode}}) {
+    const Measured m = measure(model, f_ext, spec, end);
+    const double err = (m.frequency - f1) / f1;
+    std::printf("%-22s %10.4f %+7.2f%% %14.4f %9.2f %8ld\n", name, m.frequency, 100 * err, m.decay, m.seconds,
+                m.steps);
+    ok = ok && std::abs(err) < 0.02;
+  }
+  return ok ? 0 : 1;
+}
