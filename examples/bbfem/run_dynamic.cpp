@@ -73,7 +73,13 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   const Model& model = problem.model;
   MechanicalSystem system(model, mechanical_options(scene), external_load(problem));
   auto solver = make_klu_solver();
-  std::unique_ptr<Stepper> stepper = make_stepper(scene.integrator, system, *solver, problem.u0, problem.v0);
+  std::unique_ptr<Stepper> stepper;
+  try {
+    stepper = make_stepper(scene.integrator, system, *solver, problem.u0, problem.v0);
+  } catch (const std::invalid_argument& e) {
+    // Settings only the integrator can check (a table name): name the file.
+    throw std::runtime_error(scene.source + ": " + e.what());
+  }
 
   Eigen::VectorXd u = problem.u0, v = problem.v0;
   OutputFolder out(out_dir, problem);
