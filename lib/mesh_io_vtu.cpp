@@ -120,8 +120,6 @@ class XmlScanner {
     }
   }
 
-  std::size_t bytes_left() const { return text_.size() - pos_; }
-
  private:
   [[noreturn]] void fail(LineNumber line, const std::string& what) const {
     fail_at(source_, line, what);

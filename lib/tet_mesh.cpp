@@ -86,6 +86,23 @@ void validate_mesh(const TetMesh& mesh, const std::string& source) {
   }
 }
 
+int remove_unused_vertices(TetMesh& mesh) {
+  std::vector<int> index(mesh.vertices.size(), -1);
+  for (const Tet& t : mesh.tets)
+    for (int v : t) index[v] = 0;
+  int next = 0;
+  for (std::size_t v = 0; v < index.size(); ++v)
+    if (index[v] == 0) {
+      index[v] = next;
+      mesh.vertices[next++] = mesh.vertices[v];
+    }
+  const int dropped = mesh.num_vertices() - next;
+  mesh.vertices.resize(next);
+  for (Tet& t : mesh.tets)
+    for (int& v : t) v = index[v];
+  return dropped;
+}
+
 TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells, const Vec3& origin) {
   if (cells[0] < 1 || cells[1] < 1 || cells[2] < 1)
     throw std::invalid_argument("box_mesh: cells must be at least 1 in each direction");

@@ -34,6 +34,11 @@ double tet_volume(const TetMesh& mesh, int t);
 /// volume is not positive relative to the mesh size (inverted or flat).
 void validate_mesh(const TetMesh& mesh, const std::string& source);
 
+/// Drops the vertices no tet uses (a control point in no element would make
+/// every matrix singular) and renumbers the rest in their order. Returns how
+/// many were dropped.
+int remove_unused_vertices(TetMesh& mesh);
+
 /// Axis-aligned box [origin, origin + size] cut into cells[0] x cells[1] x
 /// cells[2] hexahedra, each split into 6 positively oriented tets along its
 /// main diagonal (Kuhn/Freudenthal split: the same in every cell, so the

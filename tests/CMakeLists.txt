@@ -16,3 +16,12 @@ endforeach()
 if(TARGET bbfem_cli AND TARGET test_cli)
   add_dependencies(test_cli bbfem_cli)
 endif()
+
+# The fuzz targets, built with clang and the sanitizers, replay their corpora.
+find_program(BBFEM_CLANGXX clang++)
+if(BBFEM_CLANGXX)
+  add_test(NAME fuzz_corpus_replay
+    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/replay_corpus.sh ${PROJECT_BINARY_DIR}/fuzz-replay)
+else()
+  message(WARNING "clang++ not found: the sanitized fuzz-corpus replay test is not registered")
+endif()

@@ -416,6 +416,29 @@ TEST(EveryFormat, ReadsTheSameBox) {
   }
 }
 
+// Vertices that no tet uses are kept by every reader (and written by every
+// writer), so that a mesh reads the same from any format.
+TEST(EveryFormat, KeepUnusedVertices) {
+  const TempDir dir;
+  TetMesh mesh = unit_tet();
+  mesh.vertices.insert(mesh.vertices.begin() + 1, Vec3(7, 7, 7));
+  mesh.vertices.push_back(Vec3(-1, 2, 3));
+  mesh.tets = {{0, 2, 3, 4}};
+  bbfem::write_mesh(mesh, (dir.path() / "m.mesh").string());
+  bbfem::write_mesh(mesh, (dir.path() / "m.vtu").string());
+  write_text(dir.path() / "m22.msh", msh22_text(mesh));
+  write_text(dir.path() / "m41.msh", msh41_text(mesh));
+  const auto [node, ele] = tetgen_texts(mesh, 1);
+  write_text(dir.path() / "m.node", node);
+  write_text(dir.path() / "m.ele", ele);
+  for (const char* name : {"m.mesh", "m.vtu", "m22.msh", "m41.msh", "m.node"}) {
+    SCOPED_TRACE(name);
+    std::vector<std::string> warnings;
+    expect_identical(mesh, bbfem::read_mesh((dir.path() / name).string(), &warnings));
+    EXPECT_TRUE(warnings.empty());
+  }
+}
+
 TEST(EveryFormat, TestLocalWritersWriteWhatTheyClaim) {
   // Guards the cross-format test against writers that miss the point.
   const std::string msh41 = msh41_text(the_box());
@@ -459,7 +482,7 @@ TEST(EveryFormat, ReadsTheVtuWritersOutput) {
     bbfem::write_vtu(path, space, box, fields);
     std::vector<std::string> warnings;
     expect_identical(box, bbfem::read_mesh(path, &warnings));
-    EXPECT_EQ(warnings.size(), degree == 1 ? 0u : 2u);
+    EXPECT_EQ(warnings.size(), degree == 1 ? 0u : 1u);
   }
 }
 
@@ -469,14 +492,14 @@ TEST(Warnings, QuadraticTetsAreReadAsTheirCorners) {
   const TetMesh tet = unit_tet();
   const std::map<std::string, std::vector<std::string>> expected = {
       {"gmsh22_quadratic.msh",
-       {"gmsh22_quadratic.msh:20: warning: 1 10-node tetrahedron (element type 11) read as its 4 corners",
-        "gmsh22_quadratic.msh:6: warning: 6 nodes that no tetrahedron uses were dropped (the first: node 1)"}},
+       {"gmsh22_quadratic.msh:20: warning: 1 10-node tetrahedron (element type 11) read as its 4 "
+        "corners (6 mid-edge nodes dropped)"}},
       {"tetgen_quadratic.ele",
-       {"tetgen_quadratic.ele:1: warning: 1 10-node tetrahedron read as its 4 corners",
-        "tetgen_quadratic.node:7: warning: 6 points that no tetrahedron uses were dropped (the first: point 4)"}},
+       {"tetgen_quadratic.ele:1: warning: 1 10-node tetrahedron read as its 4 corners (6 mid-edge "
+        "nodes dropped)"}},
       {"vtu_quadratic.vtu",
-       {"vtu_quadratic.vtu:2: warning: 1 quadratic tetrahedron (cell type 24) read as its 4 corners",
-        "vtu_quadratic.vtu:2: warning: 6 points that no tetrahedron uses were dropped (the first: point 0)"}},
+       {"vtu_quadratic.vtu:2: warning: 1 quadratic tetrahedron (cell type 24) read as its 4 corners "
+        "(6 mid-edge nodes dropped)"}},
   };
   for (const auto& [name, messages] : expected) {
     SCOPED_TRACE(name);
@@ -495,8 +518,8 @@ TEST(Warnings, ReadMeshPrintsThemToStderrWithoutAList) {
   const TetMesh mesh = bbfem::read_mesh(path);
   const std::string printed = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(mesh.num_tets(), 1);
-  EXPECT_EQ(printed, path + ":20: warning: 1 10-node tetrahedron (element type 11) read as its 4 corners\n" +
-                         path + ":6: warning: 6 nodes that no tetrahedron uses were dropped (the first: node 1)\n");
+  EXPECT_EQ(printed, path + ":20: warning: 1 10-node tetrahedron (element type 11) read as its 4 "
+                            "corners (6 mid-edge nodes dropped)\n");
   // The stream readers keep quiet without a list.
   ::testing::internal::CaptureStderr();
   std::istringstream in(read_file(path));
@@ -539,16 +562,16 @@ const GoodFile kGoodFiles[] = {
     // triangle and tet blocks, a trailing $Periodic
     {"gmsh41_cube.msh", 8, 6, 0, Shape::unit_cube},
     // a 10-node tet (and a 6-node triangle) whose mid-edge nodes come first
-    {"gmsh22_quadratic.msh", 4, 1, 2, Shape::unit_tet},
+    {"gmsh22_quadratic.msh", 4, 1, 1, Shape::unit_tet},
     // numbered from 1, an attribute, boundary markers, comments everywhere
     {"tetgen_cube.node", 8, 6, 0, Shape::unit_cube},
     // numbered from 0, a 10-node tet (-o2)
-    {"tetgen_quadratic.node", 4, 1, 2, Shape::unit_tet},
+    {"tetgen_quadratic.node", 4, 1, 1, Shape::unit_tet},
     // ParaView's ASCII output: Float32, <InformationKey>, FieldData, point and
     // (binary, unread) cell data, entities, single quotes, two triangles
     {"paraview_cube.vtu", 8, 6, 1, Shape::unit_cube},
     // one line, Int32, the Cells arrays in another order, a quadratic tet
-    {"vtu_quadratic.vtu", 4, 1, 2, Shape::unit_tet},
+    {"vtu_quadratic.vtu", 4, 1, 1, Shape::unit_tet},
 };
 
 TetMesh read_good(const GoodFile& file, std::vector<std::string>* warnings = nullptr) {
@@ -955,13 +978,18 @@ TEST(ReadTetgen, EntriesAreLines) {
             "test.node:6: unexpected '5' after the 4 points the header announces");
 }
 
-TEST(ReadTetgen, UnusedPointsAreDroppedWithAWarning) {
+TEST(ReadTetgen, MidEdgePointsThatAreCornersAreKept) {
+  // Point 5 is a mid-edge node of the 10-node tet and a corner of the other.
   std::vector<std::string> warnings;
-  const TetMesh mesh = read_tetgen_text("5\n0 9 9 9\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n",
-                                        "1\n0 1 2 3 4\n", &warnings);
-  expect_identical(unit_tet(), mesh);
-  EXPECT_EQ(warnings, std::vector<std::string>{
-                          "test.node:2: warning: 1 point that no tetrahedron uses was dropped (the first: point 0)"});
+  const TetMesh mesh = read_tetgen_text(
+      "11\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n5 0.5 0 0\n6 .5 .5 0\n7 0 .5 0\n8 0 0 .5\n"
+      "9 .5 0 .5\n10 0 .5 .5\n11 0.5 0 -1\n",
+      "2 10\n1 1 2 3 4 5 6 7 8 9 10\n2 1 3 5 11 1 1 1 1 1 1\n", &warnings);
+  ASSERT_EQ(mesh.num_vertices(), 6);
+  EXPECT_EQ(mesh.vertices[4], Vec3(0.5, 0, 0));
+  EXPECT_EQ(mesh.tets, (std::vector<Tet>{{0, 1, 2, 3}, {0, 2, 4, 5}}));
+  EXPECT_EQ(warnings, std::vector<std::string>{"test.ele:1: warning: 2 10-node tetrahedra read as their "
+                                               "4 corners (5 mid-edge nodes dropped)"});
 }
 
 // ------------------------------------------------------------ VTK details

@@ -109,6 +109,19 @@ TEST(BoundaryFaces, BoxHasTwoTrianglesPerCellFace) {
   EXPECT_EQ(boundary_faces(m).size(), 2u * 2 * (3 * 2 + 2 * 4 + 3 * 4));
 }
 
+TEST(TetMesh, UnusedVerticesAreDroppedAndTheRestRenumbered) {
+  TetMesh m = box_mesh(Vec3(1, 1, 1), {1, 1, 1});
+  const TetMesh original = m;
+  m.vertices.insert(m.vertices.begin() + 3, Vec3(9, 9, 9));  // unused, in the middle
+  for (Tet& t : m.tets)
+    for (int& v : t) v += v >= 3;
+  m.vertices.push_back(Vec3(7, 7, 7));  // unused, at the end
+  EXPECT_EQ(remove_unused_vertices(m), 2);
+  EXPECT_EQ(m.vertices, original.vertices);
+  EXPECT_EQ(m.tets, original.tets);
+  EXPECT_EQ(remove_unused_vertices(m), 0);
+}
+
 TEST(BoxMesh, ConformingAndPositive) {
   const TetMesh m = box_mesh(Vec3(2, 1, 0.5), {4, 3, 2});
   EXPECT_NO_THROW(validate_mesh(m, "box"));

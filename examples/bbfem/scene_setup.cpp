@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -59,7 +60,11 @@ Problem set_up(const Scene& scene, const std::string& out_dir) {
   Problem p;
   p.scene = scene;
   TetMesh mesh = read_scene_mesh(scene, out_dir);
-  validate_mesh(mesh, scene.mesh.kind == MeshSpec::Kind::file ? scene.mesh.path : scene.source + ": mesh");
+  const std::string mesh_source = scene.mesh.kind == MeshSpec::Kind::file ? scene.mesh.path : scene.source + ": mesh";
+  validate_mesh(mesh, mesh_source);
+  if (const int dropped = remove_unused_vertices(mesh))
+    std::fprintf(stderr, "bbfem: %s: warning: dropped %d vertices that no tetrahedron uses\n", mesh_source.c_str(),
+                 dropped);
   p.model = make_model(std::move(mesh), scene.degree, scene.material, scene.fixed, scene.source);
 
   if (!scene.gravity.isZero()) p.gravity_force = gravity_load(p.model, scene.gravity);
