@@ -200,9 +200,27 @@ void check_duplicate_tets(const TetMesh& mesh, const std::string& source,
 
 }  // namespace
 
+namespace {
+/// Off while read_mesh_for_inspection reads: the shape checks of
+/// validate_mesh (inverted, flat, duplicate tets) are skipped, the structural
+/// ones kept. Thread-local and restored on exit, so other readers are not
+/// affected.
+thread_local bool t_check_shapes = true;
+}  // namespace
+
 void validate_located(const TetMesh& mesh, const std::string& source,
                       const std::vector<LineNumber>& tet_lines, LineNumber fallback_line,
                       const Naming& naming) {
+  if (!t_check_shapes) {
+    const int nv = mesh.num_vertices();
+    if (mesh.tets.empty()) fail_at(source, fallback_line, "mesh has no tetrahedra");
+    for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+      for (int v : mesh.tets[t])
+        if (v < 0 || v >= nv) fail_at(source, fallback_line, naming.tet(static_cast<int>(t)) + " has a vertex out of range");
+    for (const Vec3& x : mesh.vertices)
+      if (!x.allFinite()) fail_at(source, fallback_line, "a vertex has a non-finite coordinate");
+    return;
+  }
   try {
     validate_mesh(mesh, source);
   } catch (const std::runtime_error& error) {
@@ -666,6 +684,14 @@ void write_medit(const TetMesh& mesh, std::ostream& out) {
   }
   text += "End\n";
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
+}
+
+TetMesh read_mesh_for_inspection(const std::string& path, std::vector<std::string>* warnings) {
+  struct Guard {
+    Guard() { mesh_io_detail::t_check_shapes = false; }
+    ~Guard() { mesh_io_detail::t_check_shapes = true; }
+  } guard;
+  return read_mesh(path, warnings);
 }
 
 void write_mesh(const TetMesh& mesh, const std::string& path) {

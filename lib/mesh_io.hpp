@@ -34,6 +34,11 @@ namespace bbfem {
 /// stderr.
 TetMesh read_mesh(const std::string& path, std::vector<std::string>* warnings = nullptr);
 
+/// read_mesh for looking at a mesh rather than simulating it (`bbfem info`):
+/// the file must parse and its indices be in range, but inverted, flat and
+/// duplicate tets are accepted so that they can be counted.
+TetMesh read_mesh_for_inspection(const std::string& path, std::vector<std::string>* warnings = nullptr);
+
 /// Reads an ASCII medit mesh: "MeshVersionFormatted" first, then "Dimension 3",
 /// "Vertices" before "Tetrahedra", an optional "End". Keywords are
 /// case-insensitive, tokens are separated by any whitespace (CRLF included),

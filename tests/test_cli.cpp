@@ -208,6 +208,17 @@ TEST_F(Cli, InvertedTetInMeshFileIsNamed) {
   expect_clean_failure(bbfem("run scene.json --out out"), "inverted");
 }
 
+TEST_F(Cli, InfoCountsInvertedTetsThatRunRefuses) {
+  write("inv.mesh",
+        "MeshVersionFormatted 2\nDimension 3\nVertices\n5\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n1 1 1 0\n"
+        "Tetrahedra\n2\n1 2 3 4 0\n1 3 2 5 0\nEnd\n");
+  const Result r = bbfem("info inv.mesh");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("tets: 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("inverted tets: 1"), std::string::npos) << r.out;
+  EXPECT_NE(bbfem("info missing.mesh").status, 0);
+}
+
 TEST_F(Cli, UnsupportedFeatureIsAClearError) {
   expect_clean_failure(
       bbfem("run '" + kScenes + "cantilever.json' --out out --set material.model=corotational"),

@@ -189,10 +189,8 @@ int info_command(const std::vector<std::string>& args) {
     print_surface_info(path, check_surface(path), std::cout);
     return 0;
   }
-  // read_mesh validates, so a mesh with inverted or flat tets is refused
-  // here with validate_mesh's message (the one line on stderr); the
-  // statistics below count them for meshes made in memory.
-  const TetMesh mesh = read_mesh(path);
+  // Inverted, flat and duplicate tets are read so that they are counted.
+  const TetMesh mesh = read_mesh_for_inspection(path);
   std::cout << "mesh: " << path << "\n";
   print_mesh_quality(mesh_quality(mesh, options), std::cout);
   return 0;
