@@ -1,5 +1,7 @@
 #include "model.hpp"
 
+#include "corotation.hpp"
+
 #include <sstream>
 #include <stdexcept>
 
@@ -112,10 +114,9 @@ Eigen::VectorXd expand_from_free(const Model& model, const Eigen::VectorXd& free
 }
 
 Eigen::Matrix3d corner_deformation_gradient(const Model& model, int e, const Eigen::VectorXd& u) {
-  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-  const auto& G = model.elements[e].geometry.grad_lambda;
-  for (int c = 0; c < 4; ++c) F += u.segment<3>(3 * model.mesh.tets[e][c]) * G.row(c);
-  return F;
+  Eigen::Matrix<double, 3, 4> x = corners(model.mesh, e);
+  for (int c = 0; c < 4; ++c) x.col(c) += u.segment<3>(3 * model.mesh.tets[e][c]);
+  return corner_deformation_gradient(x, model.elements[e].geometry.grad_lambda);
 }
 
 Eigen::VectorXd gravity_load(const Model& model, const Eigen::Vector3d& g) {
