@@ -41,6 +41,16 @@ std::unique_ptr<Material<N>> make_material(const MechanicalOptions& o) {
   return std::make_unique<LinearMaterial<N>>();
 }
 
+/// Gives A the shape of `pattern` (a copy the first time) and the values
+/// `values` (zeros when null). Every matrix a MechanicalSystem fills has the
+/// model's one pattern, so after the first call only values move: no copy
+/// of the index arrays on the Newton path.
+void take_pattern(const CscMatrix& pattern, const std::vector<double>* values, CscMatrix& A) {
+  if (A.n != pattern.n || A.row_index.size() != pattern.row_index.size()) A = pattern;
+  if (values) A.values = *values;
+  else A.set_zero();
+}
+
 /// Positions X + u of element e's nodes; u holds all DOFs.
 template <int N>
 NodeVector<N> element_positions(const Model& m, int e, const NodeVector<N>& X, const Eigen::VectorXd& u_full) {
@@ -95,7 +105,7 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
   const Material<N>& material = rest_->material<P>();
   const Eigen::VectorXd u_full = expand_from_free(model_, u);
   f.setZero(size());
-  if (K) *K = model_.pattern;
+  if (K) take_pattern(model_.pattern, nullptr, *K);
   NodeVector<N> fe;
   NodeMatrix<N> Ke;
   int svd = 0, inverted = 0, fallbacks = 0;
@@ -144,7 +154,7 @@ void MechanicalSystem::internal_force(const Eigen::VectorXd& u, Eigen::VectorXd&
 void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K) {
   if (is_linear()) {
     internal_force(u, f);
-    K = K_rest_;
+    take_pattern(K_rest_, &K_rest_.values, K);
     ++counters_.tangent_evaluations;
     return;
   }
@@ -152,7 +162,7 @@ void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eige
 }
 
 void MechanicalSystem::effective_matrix(double aM, double aD, double aK, const CscMatrix& K, CscMatrix& A) const {
-  if (A.values.size() != M_.values.size()) A = model_.pattern;
+  if (A.n != M_.n || A.row_index.size() != M_.row_index.size()) A = model_.pattern;
   const bool damped = has_damping() && aD != 0;
   for (std::size_t k = 0; k < A.values.size(); ++k)
     A.values[k] = aM * M_.values[k] + aK * K.values[k] + (damped ? aD * damping_values_[k] : 0.0);
