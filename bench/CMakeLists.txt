@@ -5,3 +5,9 @@
 add_executable(bench_assembly bench_assembly.cpp)
 target_link_libraries(bench_assembly PRIVATE bbfem::bbfem benchmark::benchmark)
 target_compile_options(bench_assembly PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_corotation: one corotational element evaluation (force; force and
+# tangent) for the consistent and the paper force and each tangent.
+add_executable(bench_corotation bench_corotation.cpp)
+target_link_libraries(bench_corotation PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -78,12 +78,15 @@ struct ArkodeStepper::Impl {
   const int n;
   int order = 0;
   double t = 0;  // the latest output time
+  double t_done = 0;      // damping work is summed up to here (t, or less after a failure)
+  double dissipated = 0;  // damping work from 0 to t_done
   CallbackGuard guard;
   ErrorMessage message;
 
   // Declared in dependency order: destroyed in reverse, ARKODE memory first.
   Context context;
   Vector y;
+  Vector dense_y;  // y(t) at the quadrature nodes, only with damping
   BlockPattern pattern, mass_pattern;
   Matrix A, M;
   LinearSolverTimes times, mass_times;
@@ -106,6 +109,7 @@ struct ArkodeStepper::Impl {
     order = table_order(o.table);
     y = make_vector(2 * n, context.get());
     view(y.get()) << u0, v0;
+    if (system.has_damping()) dense_y = make_vector(2 * n, context.get());
 
     mem.reset(check_created(ARKStepCreate(nullptr, &Impl::rhs_callback, 0.0, y.get(), context.get()), "ARKStepCreate"));
     check(ARKStepSetErrHandlerFn(mem.get(), &ErrorMessage::handler, &message), "ARKStepSetErrHandlerFn");
@@ -140,7 +144,7 @@ struct ArkodeStepper::Impl {
     require_inverted_at_most(system, options.max_inverted_elements);
     work = f - system.external_force();
     if (system.has_damping()) {
-      system.damping_times(v, damping);
+      system.damping_force(u, v, damping);
       work += damping;
     }
     ydot.head(n) = v;
@@ -199,18 +203,66 @@ struct ArkodeStepper::Impl {
     return st;
   }
 
+  /// Throws the failure of ARKODE function `function` that returned `flag`.
+  [[noreturn]] void fail(const char* function, int flag) {
+    realtype t_current = t;
+    ARKStepGetCurrentTime(mem.get(), &t_current);
+    throw std::runtime_error(solve_failure(function, flag, flag_name(flag), t_current, status(), message, guard));
+  }
+
+  void evolve(double t_out, realtype* t_reached, int mode) {
+    const int flag = ARKStepEvolve(mem.get(), t_out, y.get(), t_reached, mode);
+    guard.rethrow_if_any();
+    if (flag < 0) fail("ARKStepEvolve", flag);
+  }
+
+  /// With damping: ARK_ONE_STEP steps until t_n >= t_out, adding the damping
+  /// work of each step's part in [t, t_out] (the rest of the last step is
+  /// added by the next call), then ARK_NORMAL returns y(t_out) from the dense
+  /// output without stepping: the same steps and the same y(t_out) as
+  /// ARK_NORMAL alone, whose step count limit per call this keeps too.
+  void step_with_dissipation(double t_out, realtype* t_reached) {
+    // The Hermite interpolant of degree > 3 evaluates fi, so the callbacks
+    // may run (and fail) here too.
+    const auto dense = [&](double tq, N_Vector out) {
+      const int flag = ARKStepGetDky(mem.get(), tq, 0, out);
+      guard.rethrow_if_any();
+      if (flag < 0) fail("ARKStepGetDky", flag);
+    };
+    const auto steps = [&] {
+      long nst = 0;
+      check(ARKStepGetNumSteps(mem.get(), &nst), "ARKStepGetNumSteps");
+      return nst;
+    };
+    const long steps_before = steps();
+    for (;;) {
+      realtype tn = 0;
+      check(ARKStepGetCurrentTime(mem.get(), &tn), "ARKStepGetCurrentTime");
+      if (tn > t_done) {
+        const double b = std::min<double>(tn, t_out);
+        dissipated += damping_work(system, t_done, b, dense, dense_y.get());
+        t_done = b;
+      }
+      if (tn >= t_out) break;
+      if (steps() - steps_before >= options.max_steps) {
+        message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
+        fail("ARKStepEvolve", ARK_TOO_MUCH_WORK);
+      }
+      realtype t_step = tn;
+      evolve(t_out, &t_step, ARK_ONE_STEP);
+    }
+    evolve(t_out, t_reached, ARK_NORMAL);
+  }
+
   void advance_to(double t_out, Eigen::VectorXd& u_out, Eigen::VectorXd& v_out) {
     if (t_out > t) {
       message.text.clear();
       realtype t_reached = t;
-      // ARK_NORMAL: ARKODE steps past t_out and interpolates y(t_out).
-      const int flag = ARKStepEvolve(mem.get(), t_out, y.get(), &t_reached, ARK_NORMAL);
-      guard.rethrow_if_any();
-      if (flag < 0) {
-        realtype t_current = t;
-        ARKStepGetCurrentTime(mem.get(), &t_current);
-        throw std::runtime_error(
-            solve_failure("ARKStepEvolve", flag, flag_name(flag), t_current, status(), message, guard));
+      if (system.has_damping()) {
+        step_with_dissipation(t_out, &t_reached);
+      } else {
+        // ARK_NORMAL: ARKODE steps past t_out and interpolates y(t_out).
+        evolve(t_out, &t_reached, ARK_NORMAL);
       }
       t = t_reached;
     }
@@ -231,6 +283,8 @@ void ArkodeStepper::advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd
 }
 
 double ArkodeStepper::time() const { return impl_->t; }
+
+double ArkodeStepper::dissipated() const { return impl_->dissipated; }
 
 StepperStatus ArkodeStepper::status() const { return impl_->status(); }
 

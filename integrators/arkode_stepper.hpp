@@ -28,6 +28,12 @@
 // Output times: ARKStepEvolve in ARK_NORMAL mode steps past t_out and
 // returns y(t_out) from ARKODE's dense output (Hermite interpolant), so the
 // output times never change the step-size sequence.
+//
+// Dissipation (only with damping): ARKODE steps in ARK_ONE_STEP mode and the
+// damping power v . D(u) v is integrated over every internal step by 3-point
+// Gauss-Legendre on the dense output (ARKStepGetDky), clipped at t_out and
+// the rest carried to the next call; y(t_out) then comes from ARK_NORMAL
+// without a step, so steps and outputs are those of ARK_NORMAL.
 #pragma once
 
 #include "linear_solver.hpp"
@@ -80,6 +86,7 @@ class ArkodeStepper final : public Stepper {
   /// As IdaStepper::advance_to, naming ARKStepEvolve.
   void advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd& v) override;
   double time() const override;
+  double dissipated() const override;
   StepperStatus status() const override;
   nlohmann::json settings() const override;
   /// Order of the implicit method (the table's q).

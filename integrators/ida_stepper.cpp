@@ -6,6 +6,7 @@
 #include <ida/ida_ls.h>
 #include <sunnonlinsol/sunnonlinsol_newton.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -55,6 +56,8 @@ struct IdaStepper::Impl {
   const IdaOptions options;
   const int n;
   double t = 0;  // the latest output time
+  double t_done = 0;      // damping work is summed up to here (t, or less after a failure)
+  double dissipated = 0;  // damping work from 0 to t_done
   CallbackGuard guard;
   ErrorMessage message;
 
@@ -62,6 +65,7 @@ struct IdaStepper::Impl {
   // IDA memory goes first and the context last.
   Context context;
   Vector y, yp;
+  Vector dense_y;  // y(t) at the quadrature nodes, only with damping
   BlockPattern pattern;
   Matrix J;
   LinearSolverTimes times;
@@ -85,12 +89,13 @@ struct IdaStepper::Impl {
     // Consistent y'(0): u' = v0 and M a0 = f_ext - f(u0) - D v0.
     Eigen::VectorXd a0;
     system.internal_force(u0, f);
-    system.damping_times(v0, damping);
+    system.damping_force(u0, v0, damping);
     a0 = system.external_force() - f - damping;
     solver.analyze(system.mass());
     solver.factor(system.mass());
     solver.solve(a0);
     view(yp.get()) << v0, a0;
+    if (system.has_damping()) dense_y = make_vector(2 * n, context.get());
 
     mem.reset(check_created(IDACreate(context.get()), "IDACreate"));
     check(IDASetErrHandlerFn(mem.get(), &ErrorMessage::handler, &message), "IDASetErrHandlerFn");
@@ -126,7 +131,7 @@ struct IdaStepper::Impl {
     system.mass().multiply(vp, work);
     work += f - system.external_force();
     if (system.has_damping()) {
-      system.damping_times(v, damping);
+      system.damping_force(u, v, damping);
       work += damping;
     }
     r.head(n) = ypv.head(n) - v;
@@ -175,17 +180,70 @@ struct IdaStepper::Impl {
     return st;
   }
 
+  /// Throws the failure of IDA function `function` that returned `flag`.
+  [[noreturn]] void fail(const char* function, int flag) {
+    realtype t_current = t;
+    IDAGetCurrentTime(mem.get(), &t_current);
+    throw std::runtime_error(solve_failure(function, flag, flag_name(flag), t_current, status(), message, guard));
+  }
+
+  void solve(double t_out, realtype* t_reached, int mode) {
+    const int flag = IDASolve(mem.get(), t_out, t_reached, y.get(), yp.get(), mode);
+    guard.rethrow_if_any();
+    if (flag < 0) fail("IDASolve", flag);
+  }
+
+  /// The current internal time t_n (the end of the last step).
+  double current_time() {
+    realtype tn = 0;
+    check(IDAGetCurrentTime(mem.get(), &tn), "IDAGetCurrentTime");
+    return tn;
+  }
+
+  /// With damping: IDA_ONE_STEP steps until t_n >= t_out, adding the damping
+  /// work of each step's part in [t, t_out] (the rest of the last step is
+  /// added by the next call), then IDA_NORMAL returns y(t_out) from the
+  /// interpolating polynomial without stepping: the same steps and the same
+  /// y(t_out) as IDA_NORMAL alone, whose step count limit per call this
+  /// keeps too.
+  void step_with_dissipation(double t_out, realtype* t_reached) {
+    const auto dense = [&](double tq, N_Vector out) {
+      const int flag = IDAGetDky(mem.get(), tq, 0, out);
+      if (flag < 0) fail("IDAGetDky", flag);
+    };
+    const auto steps = [&] {
+      long nst = 0;
+      check(IDAGetNumSteps(mem.get(), &nst), "IDAGetNumSteps");
+      return nst;
+    };
+    const long steps_before = steps();
+    for (;;) {
+      const double tn = current_time();
+      if (tn > t_done) {
+        const double b = std::min(tn, t_out);
+        dissipated += damping_work(system, t_done, b, dense, dense_y.get());
+        t_done = b;
+      }
+      if (tn >= t_out) break;
+      if (steps() - steps_before >= options.max_steps) {
+        message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
+        fail("IDASolve", IDA_TOO_MUCH_WORK);
+      }
+      realtype t_step = tn;
+      solve(t_out, &t_step, IDA_ONE_STEP);
+    }
+    solve(t_out, t_reached, IDA_NORMAL);
+  }
+
   void advance_to(double t_out, Eigen::VectorXd& u_out, Eigen::VectorXd& v_out) {
     if (t_out > t) {
       message.text.clear();
       realtype t_reached = t;
-      // IDA_NORMAL: IDA steps past t_out and interpolates y(t_out).
-      const int flag = IDASolve(mem.get(), t_out, &t_reached, y.get(), yp.get(), IDA_NORMAL);
-      guard.rethrow_if_any();
-      if (flag < 0) {
-        realtype t_current = t;
-        IDAGetCurrentTime(mem.get(), &t_current);
-        throw std::runtime_error(solve_failure("IDASolve", flag, flag_name(flag), t_current, status(), message, guard));
+      if (system.has_damping()) {
+        step_with_dissipation(t_out, &t_reached);
+      } else {
+        // IDA_NORMAL: IDA steps past t_out and interpolates y(t_out).
+        solve(t_out, &t_reached, IDA_NORMAL);
       }
       t = t_reached;
     }
@@ -204,6 +262,8 @@ IdaStepper::~IdaStepper() = default;
 void IdaStepper::advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd& v) { impl_->advance_to(t_out, u, v); }
 
 double IdaStepper::time() const { return impl_->t; }
+
+double IdaStepper::dissipated() const { return impl_->dissipated; }
 
 StepperStatus IdaStepper::status() const { return impl_->status(); }
 

@@ -28,6 +28,12 @@
 // Output times: IDASolve in IDA_NORMAL mode steps past t_out and returns
 // y(t_out) from IDA's interpolating polynomial, so the output times never
 // change the step-size sequence.
+//
+// Dissipation (only with damping): IDA steps in IDA_ONE_STEP mode and the
+// damping power v . D(u) v is integrated over every internal step by 3-point
+// Gauss-Legendre on IDA's interpolating polynomial (IDAGetDky), clipped at
+// t_out and the rest carried to the next call; y(t_out) then comes from
+// IDA_NORMAL without a step, so steps and outputs are those of IDA_NORMAL.
 #pragma once
 
 #include "linear_solver.hpp"
@@ -82,6 +88,7 @@ class IdaStepper final : public Stepper {
   /// fails; an exception thrown inside a callback is rethrown as it was.
   void advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd& v) override;
   double time() const override;
+  double dissipated() const override;
   StepperStatus status() const override;
   nlohmann::json settings() const override;
 

@@ -32,11 +32,12 @@ void ImplicitEuler::factor_effective_matrix(const Eigen::VectorXd& u) {
   factored_once_ = true;
 }
 
-void ImplicitEuler::residual(const Eigen::VectorXd& v, const Eigen::VectorXd& w, Eigen::VectorXd& g) {
-  // g = M (w - v) + h (D w + f - f_ext), with f = f(u + h w) in f_.
+void ImplicitEuler::residual(const Eigen::VectorXd& u_new, const Eigen::VectorXd& v, const Eigen::VectorXd& w,
+                             Eigen::VectorXd& g) {
+  // g = M (w - v) + h (D(u+) w + f - f_ext), with f = f(u+) in f_, u+ = u + h w.
   const double h = options_.dt;
   system_.mass().multiply(w - v, g);
-  system_.damping_times(w, work_);
+  system_.damping_force(u_new, w, work_);
   g += h * (work_ + f_ - system_.external_force());
 }
 
@@ -47,7 +48,7 @@ void ImplicitEuler::step(Eigen::VectorXd& u, Eigen::VectorXd& v) {
   Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
   Eigen::VectorXd u_new = u, w_trial;
   factor_effective_matrix(u_new);
-  residual(v, w, g_);
+  residual(u_new, v, w, g_);
   double gn = g_.norm();
   const double g0 = gn;
   stats_.last_residuals.assign(1, gn);
@@ -71,8 +72,9 @@ void ImplicitEuler::step(Eigen::VectorXd& u, Eigen::VectorXd& v) {
     double alpha = 1;
     for (int halvings = 0;; ++halvings) {
       w_trial = w + alpha * dv_;
-      system_.internal_force(u + h * w_trial, f_);
-      residual(v, w_trial, work2_);
+      const Eigen::VectorXd u_trial = u + h * w_trial;
+      system_.internal_force(u_trial, f_);
+      residual(u_trial, v, w_trial, work2_);
       const double trial = work2_.norm();
       if ((std::isfinite(trial) && trial < (1 - 1e-4 * alpha) * gn) || halvings == kMaxHalvings) {
         gn = trial;

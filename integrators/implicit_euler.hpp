@@ -56,7 +56,7 @@ class ImplicitEuler {
 
  private:
   void factor_effective_matrix(const Eigen::VectorXd& u);
-  void residual(const Eigen::VectorXd& v, const Eigen::VectorXd& w, Eigen::VectorXd& g);
+  void residual(const Eigen::VectorXd& u_new, const Eigen::VectorXd& v, const Eigen::VectorXd& w, Eigen::VectorXd& g);
 
   static constexpr int kMaxHalvings = 6;
 

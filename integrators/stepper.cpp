@@ -13,10 +13,16 @@ namespace {
 /// Fixed steps of size dt up to each output time; an output time that is
 /// not a multiple of dt is reached by the first step that passes it (within
 /// a thousandth of a step), so the step sequence never changes.
+///
+/// Dissipation: the scheme's own discrete energy balance,
+///   E(u+, v+) - E(u, v) = h v+ . (f_ext - D(u+) v+) - (numerical dissipation),
+/// charges the physical damping h v+ . D(u+) v+ per step (the right-endpoint
+/// rule the scheme itself applies), which is what dissipated() sums; the
+/// numerical dissipation of backward Euler is not in it.
 class ImplicitEulerStepper final : public Stepper {
  public:
   ImplicitEulerStepper(const IntegratorSpec& spec, MechanicalSystem& system, LinearSolver& solver)
-      : spec_(spec), euler_(system, solver, options_of(spec)) {}
+      : spec_(spec), system_(system), euler_(system, solver, options_of(spec)) {}
 
   std::string method() const override { return "implicit-euler"; }
   void advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd& v) override {
@@ -24,9 +30,11 @@ class ImplicitEulerStepper final : public Stepper {
     while (steps_ * h < t_out - 1e-3 * h) {
       euler_.step(u, v);
       ++steps_;
+      if (system_.has_damping()) dissipated_ += h * system_.dissipation_power(u, v);
     }
   }
   double time() const override { return steps_ * euler_.options().dt; }
+  double dissipated() const override { return dissipated_; }
   StepperStatus status() const override {
     const ImplicitEulerStats& s = euler_.stats();
     StepperStatus st;
@@ -59,8 +67,10 @@ class ImplicitEulerStepper final : public Stepper {
   }
 
   IntegratorSpec spec_;
+  MechanicalSystem& system_;
   ImplicitEuler euler_;
   long steps_ = 0;
+  double dissipated_ = 0;
 };
 
 }  // namespace

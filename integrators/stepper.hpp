@@ -38,6 +38,11 @@ class Stepper {
   /// integrator fails.
   virtual void advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd& v) = 0;
   virtual double time() const = 0;
+  /// Energy dissipated by the physical damping from t = 0 to time(),
+  /// int v . D(u) v dt, integrated over every internal step to the
+  /// integrator's own accuracy (0 without damping). See the steppers for
+  /// the quadrature each uses.
+  virtual double dissipated() const = 0;
   virtual StepperStatus status() const = 0;
   /// The method's settings as they are used, for stats.json.
   virtual nlohmann::json settings() const = 0;

@@ -9,6 +9,8 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
 #include <sstream>
 #include <string>
 
@@ -89,6 +91,22 @@ std::string solve_failure(const char* function, int flag, const std::string& fla
     s << "; " << guard.recoverable_failures() << " recoverable callback failures, the last: "
       << guard.last_recoverable();
   return s.str();
+}
+
+double damping_work(MechanicalSystem& system, double a, double b,
+                    const std::function<void(double, N_Vector)>& dense, N_Vector y) {
+  if (!(b > a)) return 0;
+  // Gauss-Legendre on [-1, 1]: nodes 0, +-sqrt(3/5), weights 8/9, 5/9.
+  static const double node = std::sqrt(0.6);
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  const long n = N_VGetLength(y) / 2;
+  double sum = 0;
+  for (const auto& [x, w] : {std::pair{-node, 5.0 / 9}, std::pair{0.0, 8.0 / 9}, std::pair{node, 5.0 / 9}}) {
+    dense(mid + half * x, y);
+    const auto yv = view(y);
+    sum += w * system.dissipation_power(yv.head(n), yv.tail(n));
+  }
+  return half * sum;
 }
 
 // ---- The timed KLU ----

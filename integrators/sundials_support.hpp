@@ -21,6 +21,7 @@
 #include <sundials/sundials_nvector.h>
 
 #include <exception>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -131,6 +132,17 @@ void require_inverted_at_most(const MechanicalSystem& system, int max_inverted);
 /// with the reason of the last recoverable callback failure when there was one.
 std::string solve_failure(const char* function, int flag, const std::string& flag_name, double t,
                           const StepperStatus& status, const ErrorMessage& message, const CallbackGuard& guard);
+
+// ---- Energy dissipated by damping ----
+
+/// int_a^b v . D(u) v dt inside an integrator's last internal step, by
+/// 3-point Gauss-Legendre on its dense output: dense(t, y) fills y with
+/// [u; v] at t (IDAGetDky / ARKStepGetDky with k = 0, valid within the last
+/// step). The rule is exact for a power of degree <= 5 in t, so its error
+/// stays below that of the interpolant (whose order is the method's); a
+/// trapezoid over output times would not be.
+double damping_work(MechanicalSystem& system, double a, double b,
+                    const std::function<void(double, N_Vector)>& dense, N_Vector y);
 
 // ---- Linear solves ----
 

@@ -2,6 +2,8 @@
 
 #include "timer.hpp"
 
+#include <Eigen/Geometry>
+
 #include <stdexcept>
 
 namespace bbfem {
@@ -66,12 +68,18 @@ MechanicalSystem::MechanicalSystem(const Model& model, const MechanicalOptions& 
   if (f_ext_.size() != model.num_free())
     throw std::invalid_argument("MechanicalSystem: external force has the wrong size");
   assemble_mass(model, M_);
-  if (is_linear() || options.damping_stiffness != 0) assemble_stiffness(model, K_rest_);
+  if (is_linear()) assemble_stiffness(model, K_rest_);
   if (has_damping()) {
+    // The rest value of D; a rotating D is refreshed with every tangent.
+    CscMatrix K_damp;
+    if (options.damping_stiffness != 0) {
+      if (is_linear()) K_damp = K_rest_;
+      else assemble_stiffness(model, K_damp);
+    }
     damping_values_.assign(M_.values.size(), 0.0);
     for (std::size_t k = 0; k < M_.values.size(); ++k)
       damping_values_[k] = options.damping_mass * M_.values[k] +
-                           (options.damping_stiffness != 0 ? options.damping_stiffness * K_rest_.values[k] : 0.0);
+                           (options.damping_stiffness != 0 ? options.damping_stiffness * K_damp.values[k] : 0.0);
   }
   if (is_linear()) return;  // f = K_rest u: no element-wise data needed
   with_degree(model.degree(), [&](auto P) {
@@ -91,11 +99,59 @@ MechanicalSystem::MechanicalSystem(const Model& model, const MechanicalOptions& 
 
 MechanicalSystem::~MechanicalSystem() = default;
 
-void MechanicalSystem::damping_times(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+void MechanicalSystem::damping_force(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   out.setZero(size());
   if (!has_damping()) return;
-  for (int c = 0; c < M_.n; ++c)
-    for (int k = M_.col_start[c]; k < M_.col_start[c + 1]; ++k) out[M_.row_index[k]] += damping_values_[k] * v[c];
+  if (!damping_rotates()) {
+    for (int c = 0; c < M_.n; ++c)
+      for (int k = M_.col_start[c]; k < M_.col_start[c + 1]; ++k) out[M_.row_index[k]] += damping_values_[k] * v[c];
+    return;
+  }
+  if (options_.damping_mass != 0) M_.multiply_add(options_.damping_mass, v, out);
+  with_degree(model_.degree(), [&](auto P) { evaluate_damping<decltype(P)::value>(u, &v, &out, nullptr); });
+}
+
+double MechanicalSystem::dissipation_power(const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+  if (!has_damping()) return 0;
+  Eigen::VectorXd Dv;
+  damping_force(u, v, Dv);
+  return v.dot(Dv);
+}
+
+template <int P>
+void MechanicalSystem::evaluate_damping(const Eigen::VectorXd& u, const Eigen::VectorXd* v, Eigen::VectorXd* out,
+                                        std::vector<double>* D) {
+  constexpr int N = kN<P>;
+  const auto& rest = rest_->elements<P>();
+  const Material<N>& material = rest_->material<P>();
+  const Eigen::VectorXd u_full = expand_from_free(model_, u);
+  const Eigen::VectorXd v_full = v ? expand_from_free(model_, *v) : Eigen::VectorXd();
+  const double beta = options_.damping_stiffness;
+  CscMatrix Dm;
+  if (D) {
+    take_pattern(model_.pattern, nullptr, Dm);
+    for (std::size_t k = 0; k < M_.values.size(); ++k) Dm.values[k] = options_.damping_mass * M_.values[k];
+  }
+  Timer timer;
+  NodeMatrix<N> Kd;
+  NodeVector<N> ve, fe;
+  for (int e = 0; e < model_.mesh.num_tets(); ++e) {
+    const NodeVector<N> x = element_positions<N>(model_, e, rest[e].X, u_full);
+    material.damping_stiffness(rest[e], x, Kd);
+    const int* nodes = model_.space.nodes(e);
+    if (out) {
+      for (int i = 0; i < N; ++i) ve.template segment<3>(3 * i) = v_full.segment<3>(3 * nodes[i]);
+      fe.noalias() = beta * (Kd * ve);
+      for (int i = 0; i < N; ++i)
+        for (int a = 0; a < 3; ++a) {
+          const int dof = model_.dofs(nodes[i], a);
+          if (dof >= 0) (*out)[dof] += fe[3 * i + a];
+        }
+    }
+    if (D) scatter_add(model_.space, model_.dofs, model_.scatter, e, Kd, beta, Dm);
+  }
+  if (D) D->swap(Dm.values);
+  counters_.seconds_forces += timer.seconds();
 }
 
 template <int P>
@@ -108,7 +164,7 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
   if (K) take_pattern(model_.pattern, nullptr, *K);
   NodeVector<N> fe;
   NodeMatrix<N> Ke;
-  int svd = 0, inverted = 0, fallbacks = 0;
+  int svd = 0, inverted = 0, singular = 0;
   double t_kernel = 0, t_scatter = 0;
   for (int e = 0; e < model_.mesh.num_tets(); ++e) {
     Timer timer;
@@ -118,7 +174,7 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
     timer.reset();
     svd += ev.used_svd;
     inverted += ev.det_F <= 0;
-    fallbacks += ev.tangent_fallback;
+    singular += ev.rotation_singular;
     const int* nodes = model_.space.nodes(e);
     for (int i = 0; i < N; ++i)
       for (int a = 0; a < 3; ++a) {
@@ -133,7 +189,7 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
   if (K) ++counters_.tangent_evaluations;
   if (material.rotates()) ++counters_.rotation_updates;
   counters_.svd_fallbacks += svd;
-  counters_.tangent_fallbacks += fallbacks;
+  counters_.singular_rotations += singular;
   counters_.last_svd_fallbacks = svd;
   counters_.last_inverted = inverted;
   counters_.seconds_forces += t_kernel;
@@ -158,7 +214,10 @@ void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eige
     ++counters_.tangent_evaluations;
     return;
   }
-  with_degree(model_.degree(), [&](auto P) { evaluate<decltype(P)::value>(u, f, &K); });
+  with_degree(model_.degree(), [&](auto P) {
+    evaluate<decltype(P)::value>(u, f, &K);
+    if (damping_rotates()) evaluate_damping<decltype(P)::value>(u, nullptr, nullptr, &damping_values_);
+  });
 }
 
 void MechanicalSystem::effective_matrix(double aM, double aD, double aK, const CscMatrix& K, CscMatrix& A) const {
@@ -174,7 +233,7 @@ void MechanicalSystem::residual(const Eigen::VectorXd& u, const Eigen::VectorXd&
   M_.multiply_add(1.0, a, r);
   if (has_damping()) {
     Eigen::VectorXd dv;
-    damping_times(v, dv);
+    damping_force(u, v, dv);
     r += dv;
   }
   r -= f_ext_;
@@ -184,6 +243,29 @@ double MechanicalSystem::kinetic_energy(const Eigen::VectorXd& v) const {
   Eigen::VectorXd Mv;
   M_.multiply(v, Mv);
   return 0.5 * v.dot(Mv);
+}
+
+MechanicalSystem::Momentum MechanicalSystem::momentum(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const {
+  const Eigen::VectorXd u_full = expand_from_free(model_, u), v_full = expand_from_free(model_, v);
+  Momentum m;
+  with_degree(model_.degree(), [&](auto P) {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    for (int e = 0; e < model_.mesh.num_tets(); ++e) {
+      const ElementData& d = model_.elements[e];
+      const ScalarElementMatrix<p> Me = mass_matrix<p>(d.geometry, d.density);
+      const int* nodes = model_.space.nodes(e);
+      for (int j = 0; j < N; ++j) {
+        const Eigen::Vector3d vj = v_full.segment<3>(3 * nodes[j]);
+        Eigen::Vector3d Mx = Eigen::Vector3d::Zero();  // sum_i M_ij x_i
+        for (int i = 0; i < N; ++i)
+          Mx += Me(i, j) * (model_.space.rest_positions[nodes[i]] + u_full.segment<3>(3 * nodes[i]));
+        m.linear += Me.col(j).sum() * vj;
+        m.angular += Mx.cross(vj);
+      }
+    }
+  });
+  return m;
 }
 
 double MechanicalSystem::elastic_energy(const Eigen::VectorXd& u) const {

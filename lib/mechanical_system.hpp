@@ -1,6 +1,8 @@
 // The semi-discrete equations of motion over the free DOFs,
 //   M a + D v + f(u) = f_ext,
-// with Rayleigh damping D = alpha M + beta K_rest only when asked for, and
+// with Rayleigh damping D = alpha M + beta K_d only when asked for (K_d the
+// rest stiffness for a linear material, the corotated stiffness J^T K0 J
+// for a corotational one, so rigid motion is never damped), and
 // the one effective matrix every integrator's Newton matrix reduces to,
 //   A = alpha_M M + alpha_D D + alpha_K K(u),
 // filled into the model's fixed CSC pattern.
@@ -30,7 +32,7 @@ struct MechanicalCounters {
   long tangent_evaluations = 0;  // K(u)
   long rotation_updates = 0;     // evaluations that refreshed every element rotation
   long svd_fallbacks = 0;        // element evaluations that needed the SVD
-  long tangent_fallbacks = 0;    // exact tangents replaced by warped ones
+  long singular_rotations = 0;   // element evaluations where R was not differentiable
   int last_svd_fallbacks = 0;    // in the latest evaluation
   int last_inverted = 0;         // elements with det F <= 0 in the latest evaluation
   double seconds_forces = 0;     // element forces, tangents and rotations
@@ -49,29 +51,46 @@ class MechanicalSystem {
   const Model& model() const { return model_; }
   const MechanicalOptions& options() const { return options_; }
   bool has_damping() const { return options_.damping_mass != 0 || options_.damping_stiffness != 0; }
+  /// Whether D depends on u (stiffness damping of a corotational material).
+  bool damping_rotates() const { return !is_linear() && options_.damping_stiffness != 0; }
   /// Whether the internal force is linear in u (so K never changes).
   bool is_linear() const { return options_.model == MaterialSpec::Model::linear; }
 
   const CscMatrix& mass() const { return M_; }
-  /// out = D v (zero without damping).
-  void damping_times(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+  /// out = D(u) v (zero without damping). For corotational stiffness
+  /// damping this is beta sum_e J_e^T K0_e J_e v_e with the rotations at u
+  /// (the force of the dissipation potential 1/2 beta du/dt . K0 du/dt).
+  void damping_force(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
   const Eigen::VectorXd& external_force() const { return f_ext_; }
 
   /// Internal force f(u). Refreshes the element rotations of a rotating material.
   void internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f);
-  /// f(u) and its tangent K = df/du in the model's pattern.
+  /// f(u) and its tangent K = df/du in the model's pattern. When D depends
+  /// on u, also refreshes D to D(u) for effective_matrix.
   void internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K);
 
   /// A = alpha_M M + alpha_D D + alpha_K K, with K from
-  /// internal_force_and_tangent; A takes the model's pattern.
+  /// internal_force_and_tangent and D at the state of that call (the
+  /// derivative of D(u) v with respect to u, of order beta |v|, is left
+  /// out: a modified Newton for damped corotational scenes); A takes the
+  /// model's pattern.
   void effective_matrix(double alpha_M, double alpha_D, double alpha_K, const CscMatrix& K,
                         CscMatrix& A) const;
+
+  /// Power dissipated by damping, v . D(u) v.
+  double dissipation_power(const Eigen::VectorXd& u, const Eigen::VectorXd& v);
 
   /// r = M a + D v + f(u) - f_ext.
   void residual(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
                 Eigen::VectorXd& r);
 
   double kinetic_energy(const Eigen::VectorXd& v) const;
+  /// Linear momentum int rho v and angular momentum int rho x x v about the
+  /// origin (x = X + u), exact for the BB fields: sum_ij M_ij x_i x v_j.
+  struct Momentum {
+    Eigen::Vector3d linear = Eigen::Vector3d::Zero(), angular = Eigen::Vector3d::Zero();
+  };
+  Momentum momentum(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const;
   /// Elastic energy of the material at u: 1/2 u.K u (linear) or
   /// sum_e 1/2 (R^T x - X).K0 (R^T x - X) (corotational).
   double elastic_energy(const Eigen::VectorXd& u) const;
@@ -84,13 +103,18 @@ class MechanicalSystem {
  private:
   template <int P>
   void evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K);
+  /// beta sum_e Kd_e(u): into D_ (as values over the pattern) when D is
+  /// given, and times v into out when out is given.
+  template <int P>
+  void evaluate_damping(const Eigen::VectorXd& u, const Eigen::VectorXd* v, Eigen::VectorXd* out,
+                        std::vector<double>* D);
 
   const Model& model_;
   MechanicalOptions options_;
   Eigen::VectorXd f_ext_;
   CscMatrix M_;
   CscMatrix K_rest_;  // assembled only when needed: linear material or stiffness damping
-  std::vector<double> damping_values_;  // D in the pattern, or empty
+  std::vector<double> damping_values_;  // D in the pattern (at the latest tangent when it rotates), or empty
   struct Rest;      // per-element rest data for the element-wise materials
   std::unique_ptr<Rest> rest_;
   MechanicalCounters counters_;

@@ -43,8 +43,11 @@ const NameTable<Model> kModels = {{"linear", Model::linear},
                                   {"corotational", Model::corotational}};
 const NameTable<IntegratorSpec::Newton> kNewton = {{"linearized", IntegratorSpec::Newton::linearized},
                                                    {"full", IntegratorSpec::Newton::full}};
-const NameTable<IntegratorSpec::Tangent> kTangents = {
-    {"warped", IntegratorSpec::Tangent::warped}, {"exact", IntegratorSpec::Tangent::exact}};
+const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec::Tangent::warped},
+                                                       {"exact", IntegratorSpec::Tangent::exact},
+                                                       {"projected", IntegratorSpec::Tangent::projected}};
+const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
+                                                          {"paper", MaterialSpec::Corotation::paper}};
 
 template <class E>
 std::string name_of(const NameTable<E>& table, E value) {
@@ -330,10 +333,13 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
 }
 
 MaterialSpec read_material(const Reader& r) {
-  r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "regions"});
+  r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "corotation", "regions"});
   r.require("model");
   MaterialSpec m;
   r.choice("model", m.model, kModels);
+  if (m.model != Model::corotational && r.has("corotation"))
+    r.at().key("corotation").fail("applies only to model 'corotational'");
+  r.choice("corotation", m.corotation, kCorotations);
   r.number("young", m.young, positive);
   r.number("poisson", m.poisson, poisson_range);
   r.number("density", m.density, positive);
@@ -460,7 +466,14 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
     s.loads.push_back(l);
   }
   if (top.has("initial")) read_initial(top.object("initial"), s.initial);
-  if (top.has("integrator")) s.integrator = read_integrator(top.object("integrator"));
+  if (top.has("integrator")) {
+    const Reader in = top.object("integrator");
+    s.integrator = read_integrator(in);
+    // The projection clamps a symmetric Hessian; the paper force has none.
+    if (s.integrator.tangent == IntegratorSpec::Tangent::projected &&
+        (s.material.model != Model::corotational || s.material.corotation == MaterialSpec::Corotation::paper))
+      in.at().key("tangent").fail("'projected' needs material.model 'corotational' with corotation 'consistent'");
+  }
   if (top.has("time")) {
     const Reader t = top.object("time");
     t.allow_only({"end", "output_every"});

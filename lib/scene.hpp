@@ -47,6 +47,8 @@ struct MaterialSpec {
   double density = 1000;
   std::vector<MaterialRegion> regions;
   double inversion_threshold = 0.0;  // "inversion_threshold": det F at or below this uses SVD
+  /// "corotation": the exact energy gradient (default) or the source paper's force.
+  enum class Corotation { consistent, paper } corotation = Corotation::consistent;
 };
 
 struct FixedSpec {
@@ -84,7 +86,7 @@ struct IntegratorSpec {
   std::string table = "ARKODE_ESDIRK436L2SA_6_3_4";
   double max_step = 0;  // 0: no limit
   // all nonlinear methods
-  enum class Tangent { warped, exact } tangent = Tangent::warped;
+  enum class Tangent { warped, exact, projected } tangent = Tangent::exact;
 };
 
 struct TimeSpec {

@@ -32,19 +32,30 @@
 // (3) the element force stays a single product with the precomputed K0
 //     (no per-point stiffness re-integration), and the exact tangent only
 //     involves the 12 corner DOFs.
-// The price is that for N = 10 the force is not exactly the gradient of
-// E = 1/2 u^T K0 u (u = R^T x - X): with w_j the rotation rate of corner
-// DOF j (dR/dx_j = R [w_j]x, columns of W below),
-//   dE/dx_j - f_j = u^T K0 (dR^/dx_j)^T x = -w_j . tau,
-//   tau = sum_i z_i x (K0 u)_i,  z_i = R^T x_i,
-// the torque of the corotated internal forces (checked against finite
-// differences to ~1e-9 relative, see the tests). K0 kills rigid rotations
+// The price of the corner rotation: for N = 10 the force of the source paper,
+// f = R K0 (R^T x - X), is not the gradient of E = 1/2 u^T K0 u
+// (u = R^T x - X). With w_j the rotation rate of corner DOF j
+// (dR/dx_j = R [w_j]x, the columns of W below),
+//   dE/dx_j - f_j = -w_j . tau,  tau = sum_i z_i x (K0 u)_i,  z_i = R^T x_i,
+// the torque of the corotated internal forces. K0 kills rigid rotations
 // about X, so tau = sum_i u_i x (K0 u)_i. For P1, u is linear with the
-// symmetric gradient S - I (polar!) and for an isotropic K0 the stress
-// commutes with it, so tau = 0 and f = dE/dx exactly. For P2, u also has a
-// quadratic part whose gradient is not symmetric, so tau = O(|u|^2) != 0:
-// the mismatch is second order in the deformation (first order relative to
-// the force; measured 0.1-0.3 relative at 10% deformation).
+// symmetric gradient S - I and for an isotropic K0 the stress commutes with
+// it, so tau = 0. For P2, u also has a quadratic (bending) part whose
+// gradient is not symmetric, so tau = O(|u|^2) != 0: a force that is not a
+// gradient, pumping energy in (measured: undamped runs that blow up) and
+// giving wrong large-deflection equilibria (a cantilever 24 % off the
+// elastica). The default force is therefore the exact gradient
+//   f = R^ K0 u - W^T tau,
+// and its tangent the exact Hessian of E (derived next to the code below),
+// symmetric, with the second derivatives of R through F = R S. Both need
+// W, i.e. (tr S I - S)^{-1}: where two eigenvalues of S sum to zero R is
+// not differentiable, and there the force drops the torque term and the
+// tangent is the warped one (CorotationInfo::rotation_singular).
+//
+// Tests (tests/test_corotation.cpp): force against central differences of
+// E and Hessian against central differences of the force at rest, deformed,
+// rotated and inverted states; symmetry; zero net force and torque; rigid
+// invariance; the paper force's mismatch is the torque term.
 
 #include "corotation.hpp"
 
@@ -173,6 +184,84 @@ NodeVector<N> corotated_displacement(const Eigen::Matrix3d& R, const NodeVector<
   return u;
 }
 
+/// Everything the force and its tangents need of R's derivative.
+struct RotationRate {
+  Eigen::Matrix3d Tinv;            // (tr S I - S)^{-1}
+  Eigen::Matrix<double, 3, 12> W;  // corner DOF j -> w_j, dR/dx_j = R [w_j]x
+};
+
+/// W of the corner rotation, or false where R is not differentiable.
+/// Differentiate F = R S with S symmetric:
+///   R^T dF = W S + dS,  W = R^T dR skew, W = [w]x,
+///   R^T dF - dF^T R = [w]x S + S [w]x = [(tr S I - S) w]x,
+/// the last identity holding for every symmetric S (Barbic 2012). Hence
+///   w = T^{-1} axial(R^T dF - dF^T R),  T = tr(S) I - S,  dR = R [w]x.
+/// T has eigenvalues s_j + s_k (s: eigenvalues of S); if one vanishes the
+/// rotation is not differentiable (e.g. a mirror-inverted element,
+/// S ~ diag(1, 1, -1)). Corner DOF j = 3c + a moves x_c along e_a:
+/// dF = e_a g_c^T (g_c = row c of grad_lambda), R^T dF = r_a g_c^T with
+/// r_a = R^T e_a, and axial(r g^T - g r^T) = g x r, so
+/// w_j = T^{-1} (g_c x r_a).
+bool rotation_rate(const Rotation& rot, const Eigen::Matrix<double, 4, 3>& grad_lambda,
+                   double singular_limit, RotationRate& out) {
+  const Eigen::Matrix3d& S = rot.S;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(S, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d s = eig.eigenvalues();
+  const Eigen::Vector3d pair_sums(s(1) + s(2), s(0) + s(2), s(0) + s(1));
+  const double largest = pair_sums.cwiseAbs().maxCoeff();
+  const double smallest = pair_sums.cwiseAbs().minCoeff();
+  if (!(smallest >= singular_limit * largest) || !(largest > 0)) return false;
+  Eigen::Matrix3d T = -S;
+  T.diagonal().array() += S.trace();
+  out.Tinv = T.inverse();
+  const Eigen::Matrix3d Rt = rot.R.transpose();
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d g = grad_lambda.row(c).transpose();
+    for (int a = 0; a < 3; ++a) out.W.col(3 * c + a) = out.Tinv * g.cross(Rt.col(a));
+  }
+  return true;
+}
+
+/// R^ P: every 3-row block of P rotated by R.
+template <int N, int C>
+Eigen::Matrix<double, 3 * N, C> rotate_rows(const Eigen::Matrix3d& R, const Eigen::Matrix<double, 3 * N, C>& P) {
+  Eigen::Matrix<double, 3 * N, C> out;
+  for (int i = 0; i < N; ++i) out.template middleRows<3>(3 * i).noalias() = R * P.template middleRows<3>(3 * i);
+  return out;
+}
+
+/// P = K0 U, U stacking [u_i]x (3N x 3), as a sum over column blocks:
+/// small fixed-size products over contiguous columns (a plain K0 * U goes
+/// through Eigen's GEMM packing, a lazy product through strided rows).
+template <int N>
+Eigen::Matrix<double, 3 * N, 3> stiffness_times_cross(const NodeMatrix<N>& K0, const NodeVector<N>& u) {
+  Eigen::Matrix<double, 3 * N, 3> P = Eigen::Matrix<double, 3 * N, 3>::Zero();
+  for (int i = 0; i < N; ++i)
+    P.noalias() += K0.template middleCols<3>(3 * i) * cross_matrix(u.template segment<3>(3 * i));
+  return P;
+}
+
+/// The warped tangent R K0 R^T, block by block (no 3N x 3N block-diagonal R).
+template <int N>
+void warped(const NodeMatrix<N>& K0, const Eigen::Matrix3d& R, NodeMatrix<N>& K) {
+  const Eigen::Matrix3d Rt = R.transpose();
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i)
+      K.template block<3, 3>(3 * i, 3 * j) = R * K0.template block<3, 3>(3 * i, 3 * j) * Rt;
+}
+
+/// K += G W + W^T G^T in the corner rows and columns (G: 3N x 3), and
+/// K_cc += W^T B W.
+template <int N>
+void add_rotation_terms(const Eigen::Matrix<double, 3 * N, 3>& G, const Eigen::Matrix3d& B,
+                        const Eigen::Matrix<double, 3, 12>& W, NodeMatrix<N>& K) {
+  const Eigen::Matrix<double, 3 * N, 12> GW = G * W;
+  K.template leftCols<12>() += GW;
+  K.template topRows<12>() += GW.transpose();
+  K.template topLeftCorner<12, 12>().noalias() += W.transpose() * B * W;
+}
+
 }  // namespace
 
 template <int N>
@@ -187,72 +276,126 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   const Rotation rot = rotation_of(F, options.inversion_threshold);
   info.used_svd = rot.used_svd;
   const Eigen::Matrix3d& R = rot.R;
+  const bool consistent = options.force == CorotationForce::consistent;
+  const bool want_tangent = K && options.tangent != CorotationTangent::warped;
 
   const NodeVector<N> u = corotated_displacement<N>(R, X, x);
   const NodeVector<N> y = K0 * u;  // corotated internal force
   for (int i = 0; i < N; ++i) f.template segment<3>(3 * i) = R * y.template segment<3>(3 * i);
+
+  RotationRate rate;
+  bool smooth = false;
+  if (consistent || want_tangent) {
+    smooth = rotation_rate(rot, grad_lambda, options.singular_limit, rate);
+    info.rotation_singular = !smooth;
+  }
+  // tau = sum_i u_i x y_i: the net torque of the corotated forces (K0 kills
+  // the rotations about X, so z_i = R^T x_i may be replaced by u_i).
+  Eigen::Vector3d tau = Eigen::Vector3d::Zero();
+  if (consistent && smooth) {
+    for (int i = 0; i < N; ++i) tau += u.template segment<3>(3 * i).cross(y.template segment<3>(3 * i));
+    // dE/dx_j = f_j - w_j . tau (see the opening comment).
+    f.template head<12>().noalias() -= rate.W.transpose() * tau;
+  }
   if (!K) return info;
+  warped<N>(K0, R, *K);
+  if (!want_tangent || !smooth) return info;
 
-  // Warped tangent R K0 R^T, block by block (no 3N x 3N block-diagonal R).
-  const Eigen::Matrix3d Rt = R.transpose();
-  for (int j = 0; j < N; ++j)
-    for (int i = 0; i < N; ++i)
-      K->template block<3, 3>(3 * i, 3 * j) = R * K0.template block<3, 3>(3 * i, 3 * j) * Rt;
-  if (!options.exact_tangent) return info;
+  const Eigen::Matrix<double, 3 * N, 3> P = stiffness_times_cross<N>(K0, u);
+  // Q = R^ (K0 U - Y), Y stacking [y_i]x.
+  Eigen::Matrix<double, 3 * N, 3> Q;
+  for (int i = 0; i < N; ++i)
+    Q.template middleRows<3>(3 * i).noalias() =
+        R * (P.template middleRows<3>(3 * i) - cross_matrix(y.template segment<3>(3 * i)));
 
-  // Exact tangent (Barbic 2012). Differentiate F = R S with S symmetric:
-  //   R^T dF = W S + dS,  W = R^T dR skew, W = [w]x,
-  //   R^T dF - dF^T R = [w]x S + S [w]x = [(tr S I - S) w]x,
-  // the last identity holding for every symmetric S. Hence
-  //   w = T^{-1} axial(R^T dF - dF^T R),  T = tr(S) I - S,  dR = R [w]x.
-  // T has eigenvalues s_j + s_k (s: eigenvalues of S); if one of them
-  // vanishes the rotation is not differentiable (e.g. a mirror-inverted
-  // element, S ~ diag(1, 1, -1)) and we keep the warped tangent.
-  const Eigen::Matrix3d& S = rot.S;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(S, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d s = eig.eigenvalues();
-  const Eigen::Vector3d pair_sums(s(1) + s(2), s(0) + s(2), s(0) + s(1));
-  const double largest = pair_sums.cwiseAbs().maxCoeff();
-  const double smallest = pair_sums.cwiseAbs().minCoeff();
-  if (!(smallest >= options.singular_limit * largest) || !(largest > 0)) {
-    info.tangent_fallback = true;
+  if (!consistent) {
+    // Jacobian of the paper force (Barbic 2012), for one direction dx:
+    //   df = dR^ y + R^ K0 dR^T x + R^ K0 R^T dx,
+    //   dR^ y        : R (w x y_i) = -R [y_i]x w,
+    //   R^ K0 dR^T x : dR^T x_i = -[w]x z_i = [z_i]x w, so R^ K0 Z w,
+    // Z stacking [z_i]x; K0 Z = K0 U (K0 kills the rotations about X and
+    // the translations). So K += R^ (K0 U - Y) W in the corner columns.
+    K->template leftCols<12>().noalias() += Q * rate.W;
     return info;
   }
-  Eigen::Matrix3d T = -S;
-  T.diagonal().array() += S.trace();
-  const Eigen::Matrix3d Tinv = T.inverse();
 
-  // Corner DOF j = 3c + a moves x_c along e_a: dF = e_a g_c^T (g_c = row c
-  // of grad_lambda), R^T dF = r_a g_c^T with r_a = R^T e_a, and
-  // axial(r g^T - g r^T) = g x r. So w_j = T^{-1} (g_c x r_a).
-  Eigen::Matrix<double, 3, 12> Wmat;
+  // Hessian of E = 1/2 u^T K0 u. Along a line x + e dx (F linear in x):
+  //   d2E = du^T K0 du + y . d2u,
+  //   du_i  = R^T dx_i + [z_i]x w           (translation part killed by K0),
+  //   d2u_i = d2R^T z~_i + 2 dR^T dx_i,     z~_i = x_i - x_c,
+  //   d2R   = R ([w]x [w]x + [dw]x).
+  // Gauss-Newton part du^T K0 du with K0 Z = K0 U:
+  //   R^ K0 R^T + R^ P W + W^T P^T R^T + W^T U^T K0 U W.
+  // 2 y . dR^T dx_i = 2 w . (y_i x R^T dx_i): -R^ Y W and its transpose.
+  // y . [w]x[w]x z_i summed: w^T A w, A = sym(sum y_i z_i^T) - (sum y_i.z_i) I.
+  // -y . [dw]x z_i summed: -dw . tau. dw follows from differentiating
+  // T w = a(dF) once more (S = R^T F, dS = R^T dF - [w]x S, d2F = 0):
+  //   T dw = da - dT w,  da = -axial([w]x G + G^T [w]x),
+  //   dT = tr(dS) I - dS, G = R^T dF.
+  // For G = r g^T (one corner DOF) axial([w]x G + G^T [w]x) = g x (w x r)
+  // = (g.r) w - (g.w) r, and with tau' = T^{-1} tau the bilinear form of
+  // -dw . tau is
+  //   b(j, k) = 2 (r_k.g_k)(tau'.w_j) - 2 (tau'.r_k)(g_k.w_j) + tau'.(w_j x S w_k),
+  // symmetrized below (only its quadratic form is determined).
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();   // U^T K0 U + A
+  Eigen::Matrix3d YZ = Eigen::Matrix3d::Zero();  // sum y_i z_i^T
+  Eigen::Vector3d Xc = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) Xc += 0.25 * X.template segment<3>(3 * k);
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Vector3d ui = u.template segment<3>(3 * i);
+    const Eigen::Vector3d zi = ui + (X.template segment<3>(3 * i) - Xc);
+    B.noalias() -= cross_matrix(ui) * P.template middleRows<3>(3 * i);  // [u_i]x^T = -[u_i]x
+    YZ.noalias() += y.template segment<3>(3 * i) * zi.transpose();
+  }
+  B += 0.5 * (YZ + YZ.transpose());
+  B.diagonal().array() -= YZ.trace();
+  add_rotation_terms<N>(Q, B, rate.W, *K);
+
+  const Eigen::Vector3d tp = rate.Tinv * tau;
+  const Eigen::Vector3d Rtp = R * tp;
+  const Eigen::Matrix<double, 12, 1> Wt = rate.W.transpose() * tp;
+  Eigen::Matrix<double, 12, 12> C = -rate.W.transpose() * cross_matrix(tp) * rot.S * rate.W;
   for (int c = 0; c < 4; ++c) {
     const Eigen::Vector3d g = grad_lambda.row(c).transpose();
-    for (int a = 0; a < 3; ++a) Wmat.col(3 * c + a) = Tinv * g.cross(Rt.col(a));
+    const Eigen::Vector3d Rg = R * g;  // (r_a . g_c) for a = 0, 1, 2
+    const Eigen::Matrix<double, 12, 1> Wg = rate.W.transpose() * g;
+    C.template middleCols<3>(3 * c).noalias() += 2 * Wt * Rg.transpose() - 2 * Wg * Rtp.transpose();
   }
+  K->template topLeftCorner<12, 12>() += 0.5 * (C + C.transpose());
 
-  // With R^ = blockdiag(R), z_i = R^T x_i, y = K0 u, for one direction:
-  //   df = dR^ y + R^ K0 dR^T x + R^ K0 R^T dx,
-  //   dR^ y        : R (w x y_i)            = -R [y_i]x w,
-  //   R^ K0 dR^T x : dR^T x_i = -[w]x z_i = [z_i]x w, so R^ K0 Z w,
-  // Z stacking [z_i]x. As z_i = X_i + u_i + c (c: the centroid shift of
-  // corotated_displacement, the same at every node) and K0 annihilates the
-  // infinitesimal rotations w x X_i about the rest shape and the
-  // translations c x w, K0 Z = K0 U with U stacking [u_i]x (the same value,
-  // without the cancellation at rest). So
-  //   K += R^ (K0 U - Y) W   in the 12 corner columns only.
-  // P = K0 U as a sum over column blocks, 3N x 3 times 3 x 3 each: small
-  // fixed-size products over contiguous columns (a plain K0 * U goes
-  // through Eigen's GEMM packing, a lazy product through strided rows).
-  Eigen::Matrix<double, 3 * N, 3> P = Eigen::Matrix<double, 3 * N, 3>::Zero();
-  for (int i = 0; i < N; ++i)
-    P.noalias() += K0.template middleCols<3>(3 * i) * cross_matrix(u.template segment<3>(3 * i));
-  for (int i = 0; i < N; ++i) {
-    const Eigen::Matrix3d Pi =
-        R * (P.template block<3, 3>(3 * i, 0) - cross_matrix(y.template segment<3>(3 * i)));
-    K->template block<3, 12>(3 * i, 0).noalias() += Pi * Wmat;
+  if (options.tangent == CorotationTangent::projected) {
+    // Clamp the element Hessian to positive semidefinite (Teran et al. 2005
+    // project per element, here on the whole element matrix).
+    Eigen::SelfAdjointEigenSolver<NodeMatrix<N>> eig(*K);
+    const auto lambda = eig.eigenvalues().cwiseMax(0.0);
+    *K = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
   }
+  return info;
+}
+
+template <int N>
+CorotationInfo corotated_stiffness(const NodeMatrix<N>& K0, const NodeVector<N>& X,
+                                   const NodeVector<N>& x,
+                                   const Eigen::Matrix<double, 4, 3>& grad_lambda,
+                                   const CorotationOptions& options, NodeMatrix<N>& Kc) {
+  const Eigen::Matrix3d F = corner_deformation_gradient(corners_of<N>(x), grad_lambda);
+  CorotationInfo info;
+  info.det_F = F.determinant();
+  const Rotation rot = rotation_of(F, options.inversion_threshold);
+  info.used_svd = rot.used_svd;
+  warped<N>(K0, rot.R, Kc);
+  RotationRate rate;
+  if (!rotation_rate(rot, grad_lambda, options.singular_limit, rate)) {
+    info.rotation_singular = true;
+    return info;
+  }
+  // J = du/dx = R^T (blockwise) + Z W, K0 J = K0 R^T + K0 U W, so
+  // J^T K0 J = R^ K0 R^T + R^ P W + W^T P^T R^T + W^T U^T K0 U W.
+  const NodeVector<N> u = corotated_displacement<N>(rot.R, X, x);
+  const Eigen::Matrix<double, 3 * N, 3> P = stiffness_times_cross<N>(K0, u);
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < N; ++i) B.noalias() -= cross_matrix(u.template segment<3>(3 * i)) * P.template middleRows<3>(3 * i);
+  add_rotation_terms<N>(rotate_rows<N, 3>(rot.R, P), B, rate.W, Kc);
   return info;
 }
 
@@ -272,6 +415,9 @@ double corotational_energy(const NodeMatrix<N>& K0, const NodeVector<N>& X,
       const NodeMatrix<N>&, const NodeVector<N>&, const NodeVector<N>&,                        \
       const Eigen::Matrix<double, 4, 3>&, const CorotationOptions&, NodeVector<N>&,            \
       NodeMatrix<N>*);                                                                         \
+  template CorotationInfo corotated_stiffness<N>(                                              \
+      const NodeMatrix<N>&, const NodeVector<N>&, const NodeVector<N>&,                        \
+      const Eigen::Matrix<double, 4, 3>&, const CorotationOptions&, NodeMatrix<N>&);           \
   template double corotational_energy<N>(const NodeMatrix<N>&, const NodeVector<N>&,           \
                                          const NodeVector<N>&,                                 \
                                          const Eigen::Matrix<double, 4, 3>&, double);

@@ -13,9 +13,9 @@
 // in its null space. The exact tangent uses the rotation part of that null
 // space (K0 [X_i]x = 0) to drop an analytically vanishing term.
 //
-// Sign conventions: f is the INTERNAL force, f = dE/dx (for a P1 element
-// exactly, see below); the equation of motion reads M a + f(x) = f_ext.
-// The tangent is K = df/dx (positive definite at rest).
+// Sign conventions: f is the INTERNAL force (f = dE/dx for the consistent
+// force); the equation of motion reads M a + f(x) = f_ext. The tangent is
+// K = df/dx (positive definite at rest).
 #pragma once
 
 #include <Eigen/Core>
@@ -51,12 +51,30 @@ struct Rotation {
 /// a few F with condition number 1e16 needed the fallback).
 Rotation rotation_of(const Eigen::Matrix3d& F, double threshold);
 
+/// Which element force the corotational material uses.
+enum class CorotationForce {
+  /// f = dE/dx, the exact gradient of E = 1/2 u^T K0 u (default): internal
+  /// forces then carry no net force or torque, and energy and momenta are
+  /// conserved up to the integrator.
+  consistent,
+  /// f = R K0 (R^T x - X), the force of the source paper (Eq. 2.112 with the
+  /// corner rotation); for p = 2 not a gradient (it differs by -W^T tau).
+  paper,
+};
+
+/// Which matrix the tangent returns.
+enum class CorotationTangent {
+  warped,     ///< R K0 R^T
+  exact,      ///< df/dx of the selected force (for consistent: the Hessian of E)
+  projected,  ///< the Hessian with negative eigenvalues set to 0 (consistent only)
+};
+
 struct CorotationOptions {
   /// SVD (inversion-safe) rotation when det F <= this; polar Newton otherwise.
   double inversion_threshold = 0.0;
-  /// Add the dR/dx terms (Barbic 2012) to the warped tangent R K0 R^T.
-  bool exact_tangent = false;
-  /// The exact tangent falls back to the warped one when
+  CorotationForce force = CorotationForce::consistent;
+  CorotationTangent tangent = CorotationTangent::exact;
+  /// R counts as not differentiable when
   /// min |s_i + s_j| < singular_limit * max |s_i + s_j| (s: eigenvalues of S).
   double singular_limit = 1e-8;
 };
@@ -64,20 +82,22 @@ struct CorotationOptions {
 struct CorotationInfo {
   double det_F = 1;
   bool used_svd = false;
-  /// The exact tangent was asked for but (tr S I - S) is (nearly) singular:
-  /// the warped tangent was returned for this element. Only evaluated when
-  /// the exact tangent is asked for.
-  bool tangent_fallback = false;
+  /// R is not differentiable here (tr S I - S nearly singular, e.g. an exact
+  /// mirror image): the consistent force dropped its torque term (it is the
+  /// paper force there) and the tangent is the warped one. Evaluated when
+  /// the force is consistent or a non-warped tangent is asked for.
+  bool rotation_singular = false;
 };
 
-/// Corotational element force f = R K0 (R^T x - X) (Müller & Gross 2004),
-/// R from the corner part of the deformation, optional tangent K = df/dx:
-///   warped (default): K = R K0 R^T,
-///   exact:            warped + the dR/dx terms (Barbic 2012), nonzero only
-///                     in the 12 corner columns; not symmetric in general
-///                     (it is for P1 with an isotropic K0, where f = dE/dx).
-///                     Cost measured (force + tangent, one core, -O3):
-///                     ~1.7-2x the warped evaluation for N = 4 and N = 10.
+/// Corotational element force and optional tangent K = df/dx, R from the
+/// corner part of the deformation (one polar decomposition or SVD):
+///   E = 1/2 u^T K0 u,  u_i = R^T (x_i - x_c) - (X_i - X_c),
+///   consistent: f = dE/dx = R^ K0 u - W^T tau (tau = sum_i u_i x (K0 u)_i,
+///               W the 3 x 12 map from corner motions to the rotation rate,
+///               dR = R [W dx]x); exact tangent = the symmetric Hessian of E,
+///               second derivatives of R included.
+///   paper:      f = R^ K0 u (Müller & Gross 2004); exact tangent adds the
+///               dR/dx terms to R K0 R^T (Barbic 2012), not symmetric.
 /// X: rest positions of the N control points, x: current positions (node i
 /// at 3i..3i+2, corners first); K0: rest linear stiffness; grad_lambda: rest
 /// barycentric gradients. Instantiated for N = 4 and N = 10.
@@ -88,20 +108,25 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
                                   const CorotationOptions& options, NodeVector<N>& f,
                                   NodeMatrix<N>* K = nullptr);
 
-/// Elastic energy 1/2 (R^T x - X)^T K0 (R^T x - X), same R as the force.
-/// For N = 4 with an isotropic K0 the force above is exactly its gradient.
-/// For N = 10 it is not (R is taken from the corners only):
-///   dE/dx = f - W^T tau,  tau = sum_i u_i x (K0 u)_i,  u = R^T x - X,
-/// W the 3 x 12 map from corner motions to the rotation rate (see
-/// corotation.cpp). The mismatch is second order in the deformation,
-/// i.e. first order relative to f: measured |dE/dx - f| / |f| ~ 0.1-0.3 at
-/// displacements of 10% of the element size, ~1e-3 at 0.1%. So a P2
-/// corotational force is not conservative; energy balances computed with
-/// this E drift accordingly.
+/// Elastic energy E = 1/2 u^T K0 u of the same u as the force. The
+/// consistent force is its exact gradient (p = 1 and 2); the paper force is
+/// for p = 1 with an isotropic K0, and for p = 2 differs from it by -W^T tau,
+/// second order in the deformation.
 template <int N>
 double corotational_energy(const NodeMatrix<N>& K0, const NodeVector<N>& X,
                            const NodeVector<N>& x,
                            const Eigen::Matrix<double, 4, 3>& grad_lambda,
                            double inversion_threshold);
+
+/// The corotated stiffness J^T K0 J, J = du/dx (the Gauss-Newton part of the
+/// Hessian): the stiffness of the dissipation potential 1/2 beta du/dt^T K0
+/// du/dt. J v = 0 for every rigid velocity v at any rotation, so stiffness
+/// damping with this matrix never damps rigid motion. Where R is not
+/// differentiable it is R K0 R^T (and info.rotation_singular is set).
+template <int N>
+CorotationInfo corotated_stiffness(const NodeMatrix<N>& K0, const NodeVector<N>& X,
+                                   const NodeVector<N>& x,
+                                   const Eigen::Matrix<double, 4, 3>& grad_lambda,
+                                   const CorotationOptions& options, NodeMatrix<N>& Kc);
 
 }  // namespace bbfem

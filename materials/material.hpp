@@ -21,7 +21,7 @@ struct ElementRest {
 struct MaterialEvaluation {
   double det_F = 1;               // of the corner (linear) part of the deformation
   bool used_svd = false;          // inversion-safe rotation was needed
-  bool tangent_fallback = false;  // exact tangent replaced by the warped one
+  bool rotation_singular = false; // R not differentiable: paper force and warped tangent used
 };
 
 template <int N>
@@ -34,6 +34,11 @@ class Material {
                                    NodeVector<N>& f, NodeMatrix<N>* K) const = 0;
   /// Stored elastic energy at positions x.
   virtual double energy(const ElementRest<N>& rest, const NodeVector<N>& x) const = 0;
+  /// The stiffness that Rayleigh stiffness damping uses at positions x:
+  /// D_e = beta * Kd with Kd v = 0 for every rigid velocity v (the rest K0
+  /// for the linear material, the corotated J^T K0 J otherwise).
+  virtual MaterialEvaluation damping_stiffness(const ElementRest<N>& rest, const NodeVector<N>& x,
+                                               NodeMatrix<N>& Kd) const = 0;
   /// Whether the force depends on a per-element rotation (so callers count
   /// rotation updates only for the material that has them).
   virtual bool rotates() const = 0;
@@ -55,6 +60,11 @@ class LinearMaterial final : public Material<N> {
     const NodeVector<N> d = x - rest.X;
     return 0.5 * d.dot(rest.K0 * d);
   }
+  MaterialEvaluation damping_stiffness(const ElementRest<N>& rest, const NodeVector<N>&,
+                                       NodeMatrix<N>& Kd) const override {
+    Kd = rest.K0;
+    return {};
+  }
   bool rotates() const override { return false; }
 
   static Eigen::Matrix<double, 3, 4> corners(const NodeVector<N>& x) {
@@ -70,7 +80,12 @@ class CorotationalMaterial final : public Material<N> {
   MaterialEvaluation force(const ElementRest<N>& rest, const NodeVector<N>& x, NodeVector<N>& f,
                            NodeMatrix<N>* K) const override {
     const CorotationInfo info = corotational_force<N>(rest.K0, rest.X, x, rest.grad_lambda, options_, f, K);
-    return {info.det_F, info.used_svd, info.tangent_fallback};
+    return {info.det_F, info.used_svd, info.rotation_singular};
+  }
+  MaterialEvaluation damping_stiffness(const ElementRest<N>& rest, const NodeVector<N>& x,
+                                       NodeMatrix<N>& Kd) const override {
+    const CorotationInfo info = corotated_stiffness<N>(rest.K0, rest.X, x, rest.grad_lambda, options_, Kd);
+    return {info.det_F, info.used_svd, info.rotation_singular};
   }
   double energy(const ElementRest<N>& rest, const NodeVector<N>& x) const override {
     return corotational_energy<N>(rest.K0, rest.X, x, rest.grad_lambda, options_.inversion_threshold);

@@ -3,13 +3,17 @@
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -31,7 +35,9 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("bbfem_cli_") + info->name());
+    // The process id keeps two suites running at once apart.
+    dir_ = fs::temp_directory_path() /
+           (std::string("bbfem_cli_") + info->name() + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -130,16 +136,26 @@ TEST_F(Cli, InvertedCubeRecoversWithFramesAndCsvs) {
   // 4 s at every 0.05 s: 81 output times including t = 0.
   const auto energy = csv_rows(slurp(dir_ / "out/energy.csv"));
   ASSERT_EQ(energy.size(), 81u);
-  EXPECT_EQ(slurp(dir_ / "out/energy.csv").substr(0, 32), "t,kinetic,elastic,gravity,total\n");
+  EXPECT_EQ(slurp(dir_ / "out/energy.csv").substr(0, 57), "t,kinetic,elastic,gravity,external_work,dissipated,total\n");
   EXPECT_GT(std::stod(energy.front()[2]), 1.0);              // squashed: elastic energy stored
-  EXPECT_LT(std::stod(energy.back()[4]), 1e-6 * std::stod(energy.front()[4]));  // settled
+  const double stored = std::stod(energy.front()[6]);
+  EXPECT_LT(std::stod(energy.back()[1]) + std::stod(energy.back()[2]), 1e-6 * stored);  // settled
+  // The damping took 42 % of it (measured), backward Euler's own numerical
+  // dissipation at dt = 0.01 the rest, so total only decreases.
+  EXPECT_GT(std::stod(energy.back()[5]), 0.3 * stored);
+  EXPECT_LE(std::stod(energy.back()[6]), stored);
   const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));
   ASSERT_EQ(probes.size(), 2 * 81u);
   // top - bottom: -0.5 at the start (inverted), back to +1 at the end.
   EXPECT_NEAR(std::stod(probes[0][4]) - std::stod(probes[1][4]) + 1.0, -0.5, 1e-12);
   const auto& top = probes[probes.size() - 2];
   const auto& bottom = probes.back();
-  EXPECT_NEAR(1.0 + std::stod(top[4]) - std::stod(bottom[4]), 1.0, 1e-3);
+  // Back in shape (the distance from bottom to top is 1 again); the free
+  // cube may settle turned, as its internal forces carry no net torque but
+  // deformation can still reorient it (measured: tilted by 11 degrees).
+  const double dx = std::stod(top[2]) - std::stod(bottom[2]), dy = std::stod(top[3]) - std::stod(bottom[3]),
+               dz = 1.0 + std::stod(top[4]) - std::stod(bottom[4]);
+  EXPECT_NEAR(std::sqrt(dx * dx + dy * dy + dz * dz), 1.0, 1e-6);
   const auto solver = csv_rows(slurp(dir_ / "out/solver.csv"));
   ASSERT_EQ(solver.size(), 81u);
   EXPECT_EQ(solver.front()[5], "48");  // every element inverted at t = 0 (2 x 2 x 2 cells of 6 tets)
@@ -166,6 +182,221 @@ TEST_F(Cli, NewtonFailureEndsWithTheCountersAndKeepsTheOutput) {
   const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
   EXPECT_EQ(stats["completed"], false);
   EXPECT_EQ(stats["counters"]["convergence_failures"], 1);
+}
+
+// ---- Energy and momentum accounting, divergence ----
+
+/// A CSV file as numbers, by column name (the header must be `header`).
+class Table {
+ public:
+  Table(const std::string& text, const std::string& header) {
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, header);
+    std::stringstream hs(line);
+    for (std::string name; std::getline(hs, name, ',');) names_.push_back(name);
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::stringstream ls(line);
+      for (std::string cell; std::getline(ls, cell, ',');) row.push_back(std::stod(cell));
+      EXPECT_EQ(row.size(), names_.size()) << line;
+      rows_.push_back(row);
+    }
+  }
+  std::size_t size() const { return rows_.size(); }
+  double operator()(std::size_t row, const std::string& name) const {
+    const auto c = std::find(names_.begin(), names_.end(), name);
+    if (c == names_.end()) throw std::invalid_argument("no column " + name);
+    return rows_.at(row).at(static_cast<std::size_t>(c - names_.begin()));
+  }
+  double max(const std::string& name) const {
+    double m = -INFINITY;
+    for (std::size_t r = 0; r < size(); ++r) m = std::max(m, (*this)(r, name));
+    return m;
+  }
+  /// max_r |x_r - x_0| of a column.
+  double drift(const std::string& name) const {
+    double d = 0;
+    for (std::size_t r = 0; r < size(); ++r) d = std::max(d, std::abs((*this)(r, name) - (*this)(0, name)));
+    return d;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<double>> rows_;
+};
+
+const char* kEnergyHeader = "t,kinetic,elastic,gravity,external_work,dissipated,total";
+const char* kMomentumHeader = "t,px,py,pz,lx,ly,lz";
+
+/// A free corotational bar, 1 x 0.2 x 0.2 m (mass 40 kg, centroid
+/// (0.5, 0.1, 0.1)), 4 x 1 x 1 cells of degree 2, with the given initial
+/// state and integrator.
+std::string free_bar(const std::string& initial, const std::string& integrator, const std::string& extra = "") {
+  return R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
+             "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+             "initial": )" + initial + R"(, "integrator": )" + integrator + extra +
+         R"(, "time": {"end": 0.5, "output_every": 0.05}})";
+}
+
+const std::string kSpin = R"({"velocity": {"angular": [0, 1, 3]}})";
+
+TEST_F(Cli, SpinningFreeBodyConservesEnergyAndAngularMomentum) {
+  // Undamped, consistent corotation: kinetic and elastic energy trade (the
+  // bar stretches as it spins) and their sum stays put to the tolerance.
+  write("scene.json", free_bar(kSpin, R"({"method": "arkode", "rtol": 1e-8, "atol": 1e-10})"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  ASSERT_EQ(e.size(), 11u);
+  EXPECT_GT(e.max("elastic"), 0.1);  // it does stretch (measured 0.62 J)
+  EXPECT_EQ(e.max("dissipated"), 0);
+  EXPECT_EQ(e.max("external_work"), 0);
+  // Measured: 1e-11 of the largest kinetic energy (17.3 J).
+  EXPECT_LT(e.drift("total"), 1e-8 * e.max("kinetic"));
+  const Table m(slurp(dir_ / "out/momentum.csv"), kMomentumHeader);
+  ASSERT_EQ(m.size(), 11u);
+  // About the origin L = I w + c x p with p = 0; the principal axes are the
+  // box's, I_yy = I_zz = m (1^2 + 0.2^2) / 12, so L = (0, I_yy, 3 I_zz).
+  const double I = 40 * (1 + 0.04) / 12;
+  EXPECT_NEAR(m(0, "ly"), I, 1e-12 * I);
+  EXPECT_NEAR(m(0, "lz"), 3 * I, 1e-12 * I);
+  // Measured: 4e-11 (of |L| = 11).
+  for (const char* c : {"lx", "ly", "lz"}) EXPECT_LT(m.drift(c), 1e-8 * 3 * I) << c;
+  for (const char* c : {"px", "py", "pz"}) EXPECT_LT(m.max(c), 1e-10) << c;
+}
+
+TEST_F(Cli, FreeBodyMomentumIsMassTimesVelocity) {
+  write("scene.json", free_bar(R"({"velocity": [1, 2, 3]})",
+                               R"({"method": "implicit-euler", "dt": 0.01, "newton": "full"})"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Table m(slurp(dir_ / "out/momentum.csv"), kMomentumHeader);
+  ASSERT_EQ(m.size(), 11u);
+  const double mass = 1000 * 1 * 0.2 * 0.2;
+  const std::array<double, 3> v = {1, 2, 3}, c = {0.5, 0.1, 0.1};
+  const std::array<const char*, 3> p = {"px", "py", "pz"}, l = {"lx", "ly", "lz"};
+  for (std::size_t row = 0; row < m.size(); ++row)
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(m(row, p[a]), mass * v[a], 1e-12 * mass * 3) << p[a] << " at row " << row;
+      // L = x_c(t) x p = c x p: the centroid moves along p.
+      const int b = (a + 1) % 3, d = (a + 2) % 3;
+      EXPECT_NEAR(m(row, l[a]), mass * (c[b] * v[d] - c[d] * v[b]), 1e-11 * mass * 3) << l[a] << " at row " << row;
+    }
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  EXPECT_NEAR(e(e.size() - 1, "kinetic"), 0.5 * mass * 14, 1e-10 * mass);
+  EXPECT_LT(e.max("elastic"), 1e-20);  // a rigid translation
+}
+
+TEST_F(Cli, DampedRunBooksTheDissipatedEnergy) {
+  // Mass damping slows the spin down: the energy goes into `dissipated`,
+  // integrated over ARKODE's steps, and total stays where it was.
+  write("scene.json", free_bar(kSpin, R"({"method": "arkode", "rtol": 1e-8, "atol": 1e-10})",
+                               R"(, "damping": {"mass": 2})"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  ASSERT_EQ(e.size(), 11u);
+  const double total0 = e(0, "total");
+  EXPECT_GT(e(e.size() - 1, "dissipated"), 0.8 * total0);  // measured 14.93 of 17.33 J
+  for (std::size_t row = 1; row < e.size(); ++row)
+    EXPECT_GT(e(row, "dissipated"), e(row - 1, "dissipated")) << row;
+  // Measured: 1e-11 of total0.
+  EXPECT_LT(e.drift("total"), 1e-8 * total0);
+}
+
+TEST_F(Cli, CorotatedStiffnessDampingIsBookedByIda) {
+  // D(u) rotates with the elements: v . D(u) v along IDA's interpolant.
+  write("scene.json", free_bar(kSpin, R"({"method": "ida", "rtol": 1e-6, "atol": 1e-9})",
+                               R"(, "damping": {"mass": 1, "stiffness": 0.002})"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  ASSERT_EQ(e.size(), 11u);
+  const double total0 = e(0, "total");
+  EXPECT_GT(e(e.size() - 1, "dissipated"), 0.5 * total0);  // measured 10.94 of 17.33 J
+  // Measured: 4.4e-6 of total0 (BDF2 at rtol 1e-6).
+  EXPECT_LT(e.drift("total"), 1e-4 * total0);
+  // Output times change neither IDA's steps nor the integral (only where
+  // its last step is cut): one output at the end gives the same numbers.
+  const Result once = bbfem("run scene.json --out once --set time.output_every=0.5");
+  ASSERT_EQ(once.status, 0) << once.err;
+  const Table e1(slurp(dir_ / "once/energy.csv"), kEnergyHeader);
+  ASSERT_EQ(e1.size(), 2u);
+  const double dissipated = e(e.size() - 1, "dissipated");
+  EXPECT_NEAR(e1(1, "dissipated"), dissipated, 1e-12 * dissipated);
+  EXPECT_NEAR(e1(1, "kinetic"), e(e.size() - 1, "kinetic"), 1e-12 * total0);
+}
+
+TEST_F(Cli, WorkOfTheLoadsIsBooked) {
+  // A cantilever under a sudden tip load: it swings about its static
+  // deflection; the loads' work f . u goes into kinetic and elastic energy.
+  write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
+    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "loads": [{"box": {"min": [0.999999, -1, -1], "max": [1.000001, 1, 1]}, "total_force": [0, 0, -10]}],
+    "integrator": {"method": "arkode", "rtol": 1e-6, "atol": 1e-10},
+    "time": {"end": 0.3, "output_every": 0.05}})");
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  ASSERT_EQ(e.size(), 7u);
+  const double work = e.max("external_work");
+  EXPECT_GT(work, 0.1);  // measured 0.57 J
+  EXPECT_EQ(e.max("gravity"), 0);
+  // total starts at 0; measured drift 3e-10 J.
+  EXPECT_LT(e.drift("total"), 1e-7 * work);
+}
+
+TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {
+  // A clamped bar thrown at 1000 m/s: the elements at the clamp stretch
+  // beyond 1000 % within the first output interval.
+  write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
+    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "initial": {"velocity": [1000, 0, 0]},
+    "integrator": {"method": "implicit-euler", "dt": 0.001},
+    "time": {"end": 0.1, "output_every": 0.01}})");
+  const Result r = bbfem("run scene.json --out out");
+  EXPECT_EQ(r.status >> 8, 1) << r.err;
+  EXPECT_NE(r.err.find("diverged: strain"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("exceeds the bound 10"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at t = 0.01 after 10 steps"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["completed"], false);
+  EXPECT_NE(stats["error"].get<std::string>().find("strain"), std::string::npos);
+  // The rows up to the failure stay, whole: t = 0 and the diverged t = 0.01.
+  EXPECT_EQ(Table(slurp(dir_ / "out/energy.csv"), kEnergyHeader).size(), 2u);
+  EXPECT_EQ(Table(slurp(dir_ / "out/momentum.csv"), kMomentumHeader).size(), 2u);
+}
+
+TEST_F(Cli, EnergyGrowthOfAnUndampedRunIsADivergence) {
+  // BDF3 is not A-stable: on the imaginary axis of an undamped structure
+  // its unresolved modes grow (why IDA's max_order defaults to 2). A
+  // vibrating cantilever at loose tolerance gains more than half its energy.
+  write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
+    "material": {"model": "linear", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "initial": {"velocity": [0, 0, 1]},
+    "integrator": {"method": "ida", "rtol": 1e-2, "atol": 1e-2, "max_order": 3},
+    "time": {"end": 5, "output_every": 0.05}})");
+  const Result r = bbfem("run scene.json --out out");
+  EXPECT_EQ(r.status >> 8, 1) << r.err;
+  EXPECT_NE(r.err.find("diverged: the energy of an undamped scene grew"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ida: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" steps ("), std::string::npos) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["completed"], false);
+  EXPECT_NE(stats["error"].get<std::string>().find("energy"), std::string::npos);
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  ASSERT_GE(e.size(), 2u);
+  EXPECT_LT(e(e.size() - 1, "t"), 5.0);
+  EXPECT_GT(e(e.size() - 1, "total") - e(0, "total"), 0.5 * e(0, "total"));
+  // The same scene with the default BDF2 completes.
+  const Result ok = bbfem("run scene.json --out out2 --set integrator.max_order=2 --set time.end=1");
+  EXPECT_EQ(ok.status, 0) << ok.err;
 }
 
 TEST_F(Cli, SetOverridesAKey) {

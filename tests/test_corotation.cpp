@@ -208,7 +208,7 @@ NodeVector<N> force(const Element<N>& e, const NodeVector<N>& x, const Corotatio
 template <int N>
 NodeMatrix<N> tangent(const Element<N>& e, const NodeVector<N>& x, CorotationOptions o, bool exact,
                       CorotationInfo* info = nullptr) {
-  o.exact_tangent = exact;
+  o.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
   NodeVector<N> f;
   NodeMatrix<N> K;
   K.setConstant(std::nan(""));
@@ -246,6 +246,12 @@ NodeVector<N> fd_energy_gradient(const Element<N>& e, const NodeVector<N>& x, do
            (2 * step);
   }
   return g;
+}
+
+CorotationOptions paper_options() {
+  CorotationOptions o;
+  o.force = bbfem::CorotationForce::paper;
+  return o;
 }
 
 template <typename A, typename B>
@@ -427,7 +433,8 @@ TEST(Corotation, ForceIsRotationEquivariant) {
 }
 
 template <int N>
-void check_tangents_against_fd(std::mt19937& rng, bool inverted, double* worst_exact, double* best_warped) {
+void check_tangents_against_fd(std::mt19937& rng, bool inverted, const CorotationOptions& o, double* worst_exact,
+                               double* best_warped) {
   const Element<N> e = random_element<N>(rng);
   NodeVector<N> x;
   if (!inverted) {
@@ -453,7 +460,6 @@ void check_tangents_against_fd(std::mt19937& rng, bool inverted, double* worst_e
       x = rigid_motion<N>(y, Q, random_vector(rng));
     } while (corner_F(e, x).determinant() > -0.15);
   }
-  CorotationOptions o;  // threshold 0
   const double det = corner_F(e, x).determinant();
   if (inverted) {
     ASSERT_LT(det, -0.1);
@@ -464,7 +470,7 @@ void check_tangents_against_fd(std::mt19937& rng, bool inverted, double* worst_e
   const NodeMatrix<N> Kw = tangent<N>(e, x, o, false, &iw);
   const NodeMatrix<N> Ke = tangent<N>(e, x, o, true, &ie);
   EXPECT_EQ(ie.used_svd, inverted);
-  EXPECT_FALSE(ie.tangent_fallback);
+  EXPECT_FALSE(ie.rotation_singular);
   const NodeMatrix<N> Kfd = fd_tangent<N>(e, x, o);
   const double err_exact = rel_diff(Ke, Kfd), err_warped = rel_diff(Kw, Kfd);
   EXPECT_LT(err_exact, 1e-6) << "N=" << N << (inverted ? " inverted" : "") << " det F " << det;
@@ -472,26 +478,32 @@ void check_tangents_against_fd(std::mt19937& rng, bool inverted, double* worst_e
   EXPECT_GT(err_warped, 1e4 * err_exact);
   *worst_exact = std::max(*worst_exact, err_exact);
   *best_warped = std::min(*best_warped, err_warped);
-  // The exact tangent only differs from the warped one in the corner columns.
-  EXPECT_EQ((Ke.rightCols(3 * N - 12) - Kw.rightCols(3 * N - 12)).norm(), 0.0);
-  if (N == 4) {
-    // P1, isotropic: f = dE/dx exactly, so its Jacobian is symmetric.
+  if (o.force == bbfem::CorotationForce::paper) {
+    // The paper force's exact tangent only differs from the warped one in
+    // the corner columns.
+    EXPECT_EQ((Ke.rightCols(3 * N - 12) - Kw.rightCols(3 * N - 12)).norm(), 0.0);
+  }
+  if (N == 4 || o.force == bbfem::CorotationForce::consistent) {
+    // f = dE/dx (the consistent force; the paper force for P1, isotropic),
+    // so its Jacobian is a Hessian: symmetric.
     EXPECT_LT((Ke - Ke.transpose()).norm(), 1e-13 * Ke.norm());
   }
 }
 
 TEST(Corotation, TangentsAgainstFiniteDifferences) {
   std::mt19937 rng(4);
-  for (const bool inverted : {false, true}) {
-    double w4 = 0, b4 = 1e300, w10 = 0, b10 = 1e300;
-    for (int k = 0; k < 10; ++k) {
-      check_tangents_against_fd<4>(rng, inverted, &w4, &b4);
-      check_tangents_against_fd<10>(rng, inverted, &w10, &b10);
+  for (const CorotationOptions& o : {CorotationOptions{}, paper_options()})
+    for (const bool inverted : {false, true}) {
+      double w4 = 0, b4 = 1e300, w10 = 0, b10 = 1e300;
+      for (int k = 0; k < 10; ++k) {
+        check_tangents_against_fd<4>(rng, inverted, o, &w4, &b4);
+        check_tangents_against_fd<10>(rng, inverted, o, &w10, &b10);
+      }
+      std::printf("%s force, %s: |K_exact - K_fd|/|K_fd| max N=4 %.2e N=10 %.2e;"
+                  " |K_warped - K_fd|/|K_fd| min N=4 %.2e N=10 %.2e\n",
+                  o.force == bbfem::CorotationForce::paper ? "paper" : "consistent",
+                  inverted ? "inverted" : "deformed", w4, w10, b4, b10);
     }
-    std::printf("%s: |K_exact - K_fd|/|K_fd| max N=4 %.2e N=10 %.2e;"
-                " |K_warped - K_fd|/|K_fd| min N=4 %.2e N=10 %.2e\n",
-                inverted ? "inverted" : "deformed", w4, w10, b4, b10);
-  }
 }
 
 TEST(Corotation, ExactEqualsWarpedAtRestAndRigidMotion) {
@@ -546,8 +558,9 @@ TEST(Corotation, ForceIsEnergyGradientForP1) {
   }
 }
 
-TEST(Corotation, ForceVersusEnergyGradientForP2IsSecondOrder) {
-  // For P2 the rotation comes from the corners only, so f != dE/dx; the
+TEST(Corotation, PaperForceVersusEnergyGradientForP2IsSecondOrder) {
+  // For P2 the rotation comes from the corners only, so the paper force
+  // f = R K0 (R^T x - X) is not dE/dx; the
   // difference is -W^T tau with the torque tau = sum_i u_i x (K0 u)_i of
   // the corotated forces: O(delta^2) for a deformation of size delta, i.e.
   // 100x smaller when delta is 10x smaller (first order relative to f).
@@ -560,7 +573,7 @@ TEST(Corotation, ForceVersusEnergyGradientForP2IsSecondOrder) {
     double previous = 0, previous_rel = 0;
     for (const double delta : {1e-1, 1e-2, 1e-3}) {
       const NodeVector<10> x = rigid_motion<10>(NodeVector<10>(e.X + delta * e.size * d), Q, t);
-      const NodeVector<10> f = force<10>(e, x, {});
+      const NodeVector<10> f = force<10>(e, x, paper_options());
       const double diff = (fd_energy_gradient<10>(e, x, 0.0) - f).norm();
       const double rel = diff / f.norm();
       std::printf("P2 element %d, delta %.0e: |dE/dx - f| / |f| = %.3e\n", k, delta, rel);
@@ -583,7 +596,7 @@ TEST(Corotation, ForceVersusEnergyGradientForP2IsSecondOrder) {
   }
 }
 
-TEST(Corotation, EnergyGradientMismatchIsTheTorqueTerm) {
+TEST(Corotation, PaperForceMismatchIsTheTorqueTerm) {
   // dE/dx_j - f_j = -w_j . tau with dR/dx_j = R [w_j]x (corner DOFs only;
   // zero on edge DOFs) and tau = sum_i u_i x (K0 u)_i, u = R^T x - X.
   // Here w_j comes from central differences of rotation_of, independently
@@ -610,8 +623,8 @@ TEST(Corotation, EnergyGradientMismatchIsTheTorqueTerm) {
       const Eigen::Matrix3d W = R.transpose() * (rotation(xp) - rotation(xm)) / (2 * step);
       predicted(j) = -Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)).dot(tau);
     }
-    const NodeVector<10> mismatch = fd_energy_gradient<10>(e, x, 0.0) - force<10>(e, x, {});
-    EXPECT_GT(mismatch.norm(), 1e-3 * force<10>(e, x, {}).norm());
+    const NodeVector<10> mismatch = fd_energy_gradient<10>(e, x, 0.0) - force<10>(e, x, paper_options());
+    EXPECT_GT(mismatch.norm(), 1e-3 * force<10>(e, x, paper_options()).norm());
     EXPECT_LT((mismatch - predicted).norm(), 1e-6 * mismatch.norm());
   }
 }
@@ -634,7 +647,7 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
     const NodeVector<N> f = force<N>(e, x, o);
     EXPECT_TRUE(info.used_svd);
     EXPECT_NEAR(info.det_F, 0.02, 1e-12);
-    EXPECT_FALSE(info.tangent_fallback);
+    EXPECT_FALSE(info.rotation_singular);
     EXPECT_TRUE(f.allFinite() && Ke.allFinite() && Kw.allFinite());
     // Smooth there (s = 1, 1, 0.02): the exact tangent still matches FD.
     EXPECT_LT(rel_diff(Ke, fd_tangent<N>(e, x, o)), 1e-6);
@@ -684,7 +697,7 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         const NodeVector<N> f = force<N>(e, x, o);
         EXPECT_EQ(info.det_F, 0.0);
         EXPECT_TRUE(info.used_svd);
-        EXPECT_FALSE(info.tangent_fallback);  // pair sums 1, 2, 3
+        EXPECT_FALSE(info.rotation_singular);  // pair sums 1, 2, 3
         EXPECT_TRUE(f.allFinite() && Ke.allFinite());
         const bbfem::Rotation r = bbfem::rotation_of(A, threshold);
         EXPECT_LT((r.R - R90).norm(), 1e-15);
@@ -701,7 +714,7 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         const NodeMatrix<N> Ke = tangent<N>(e, x, o, true, &info);
         const NodeVector<N> f = force<N>(e, x, o);
         EXPECT_TRUE(info.used_svd);
-        EXPECT_TRUE(info.tangent_fallback);
+        EXPECT_TRUE(info.rotation_singular);
         EXPECT_TRUE(f.allFinite() && Ke.allFinite());
         EXPECT_EQ(Ke, tangent<N>(e, x, o, false));
       }
@@ -711,7 +724,7 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         CorotationInfo info;
         const NodeMatrix<N> Ke = tangent<N>(e, x, o, true, &info);
         const NodeVector<N> f = force<N>(e, x, o);
-        EXPECT_TRUE(info.tangent_fallback);
+        EXPECT_TRUE(info.rotation_singular);
         EXPECT_TRUE(f.allFinite() && Ke.allFinite());
       }
       // Mirror image F = R90 diag(1, 1, -1): S has eigenvalues (1, 1, -1)
@@ -724,7 +737,7 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         const NodeVector<N> f = force<N>(e, x, o);
         EXPECT_TRUE(info.used_svd);
         EXPECT_EQ(info.det_F, -1.0);
-        EXPECT_TRUE(info.tangent_fallback);
+        EXPECT_TRUE(info.rotation_singular);
         EXPECT_TRUE(f.allFinite() && Ke.allFinite());
         EXPECT_EQ(Ke, tangent<N>(e, x, o, false));
         const bbfem::Rotation r = bbfem::rotation_of(A, threshold);
@@ -739,17 +752,191 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         const NodeVector<N> x = mapped(e, A);
         CorotationInfo info;
         tangent<N>(e, x, o, true, &info);
-        EXPECT_TRUE(info.tangent_fallback);
+        EXPECT_TRUE(info.rotation_singular);
         CorotationOptions loose = o;
         loose.singular_limit = 0;
         const NodeMatrix<N> Ke = tangent<N>(e, x, loose, true, &info);
-        EXPECT_FALSE(info.tangent_fallback);
+        EXPECT_FALSE(info.rotation_singular);
         EXPECT_TRUE(Ke.allFinite());
       }
     }
   };
   degenerate(std::integral_constant<int, 4>{});
   degenerate(std::integral_constant<int, 10>{});
+}
+
+/// A random deformed state of e: rest, rotated, deformed, or inverted.
+template <int N>
+NodeVector<N> random_state(std::mt19937& rng, const Element<N>& e, int kind) {
+  switch (kind) {
+    case 0: return e.X;
+    case 1: return rigid_motion<N>(e.X, large_rotation(rng), random_vector(rng));
+    case 2: {
+      NodeVector<N> x;
+      do {
+        x = deformed<N>(rng, e, uniform(rng, 0.05, 0.3), large_rotation(rng), random_vector(rng));
+      } while (corner_F(e, x).determinant() < 0.2);
+      return x;
+    }
+    default: {  // corner 3 pushed through the opposite face (not mirrored)
+      const Eigen::Vector3d n =
+          (e.corners.col(1) - e.corners.col(0)).cross(e.corners.col(2) - e.corners.col(0)).normalized();
+      const double height = n.dot(e.corners.col(3) - e.corners.col(0));
+      NodeVector<N> x;
+      do {
+        Mat34 c = e.corners;
+        c.col(3) -= (1 + uniform(rng, 0.3, 0.6)) * height * n;
+        NodeVector<N> y = rest_nodes<N>(c);
+        y += 0.05 * e.size * random_field<N>(rng) / std::sqrt(3.0);
+        x = rigid_motion<N>(y, large_rotation(rng), random_vector(rng));
+      } while (corner_F(e, x).determinant() > -0.15);
+      return x;
+    }
+  }
+}
+
+TEST(Corotation, ConsistentForceIsEnergyGradient) {
+  // dE/dx by central differences of E (relative 1e-7) for p = 1, 2 at
+  // deformed, rotated and inverted states; the paper force misses it for
+  // p = 2 by far more.
+  std::mt19937 rng(12);
+  double worst4 = 0, worst10 = 0, paper10 = 1e300;
+  auto check = [&](auto e, int kind, double* worst) {
+    constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
+    const NodeVector<N> x = random_state<N>(rng, e, kind);
+    CorotationInfo info;
+    const NodeVector<N> f = force<N>(e, x, {}, &info);
+    EXPECT_FALSE(info.rotation_singular);
+    EXPECT_EQ(info.used_svd, kind == 3);
+    const NodeVector<N> g = fd_energy_gradient<N>(e, x, 0.0);
+    const double err = rel_diff(f, g);
+    EXPECT_LT(err, 1e-7) << "N=" << N << " kind " << kind;
+    *worst = std::max(*worst, err);
+    if (N == 10 && kind >= 2) paper10 = std::min(paper10, rel_diff(force<N>(e, x, paper_options()), g));
+  };
+  for (int k = 0; k < 10; ++k)
+    for (int kind = 2; kind < 4; ++kind) {
+      check(random_element<4>(rng), kind, &worst4);
+      check(random_element<10>(rng), kind, &worst10);
+    }
+  std::printf("|f - dE/dx_fd| / |dE/dx_fd| max: N=4 %.2e, N=10 %.2e; paper force N=10 min %.2e\n", worst4,
+              worst10, paper10);
+  EXPECT_GT(paper10, 1e-4);
+}
+
+TEST(Corotation, ConsistentHessianAgainstFiniteDifferencesAndSymmetric) {
+  // The exact tangent of the consistent force against central differences
+  // of that force at rest, rotated, deformed and inverted states; symmetric
+  // to round-off; the projected one is the PSD part of it.
+  std::mt19937 rng(13);
+  double worst = 0, worst_sym = 0;
+  auto check = [&](auto e, int kind) {
+    constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
+    const NodeVector<N> x = random_state<N>(rng, e, kind);
+    CorotationInfo info;
+    const NodeMatrix<N> H = tangent<N>(e, x, {}, true, &info);
+    EXPECT_FALSE(info.rotation_singular);
+    const NodeMatrix<N> Hfd = fd_tangent<N>(e, x, {});
+    const double err = rel_diff(H, Hfd), sym = (H - H.transpose()).norm() / H.norm();
+    EXPECT_LT(err, 1e-6) << "N=" << N << " kind " << kind;
+    // Measured <= 1e-16; a small multiple so that FMA or another Eigen
+    // version stays inside.
+    EXPECT_LT(sym, 1e-14) << "N=" << N << " kind " << kind;
+    worst = std::max(worst, err);
+    worst_sym = std::max(worst_sym, sym);
+    // Projected: symmetric positive semidefinite, equal to H where H is.
+    CorotationOptions p;
+    p.tangent = bbfem::CorotationTangent::projected;
+    NodeVector<N> f;
+    NodeMatrix<N> Hp;
+    bbfem::corotational_force<N>(e.K0, e.X, x, e.G, p, f, &Hp);
+    Eigen::SelfAdjointEigenSolver<NodeMatrix<N>> eig(H), eigp(Hp);
+    EXPECT_GT(eigp.eigenvalues().minCoeff(), -1e-12 * H.norm());
+    if (eig.eigenvalues().minCoeff() >= 0) {
+      EXPECT_LT(rel_diff(Hp, H), 1e-12);
+    } else {
+      const auto neg = eig.eigenvalues().cwiseMin(0.0);
+      EXPECT_LT((Hp - H).norm(), 1e-10 * H.norm() + 1.01 * neg.norm());
+      EXPECT_GT((Hp - H).norm(), 0.99 * neg.norm());
+    }
+  };
+  for (int k = 0; k < 6; ++k)
+    for (int kind = 0; kind < 4; ++kind) {
+      check(random_element<4>(rng), kind);
+      check(random_element<10>(rng), kind);
+    }
+  std::printf("|H - H_fd| / |H_fd| max %.2e, |H - H^T| / |H| max %.2e\n", worst, worst_sym);
+}
+
+TEST(Corotation, InternalForcesCarryNoNetForceNorTorque) {
+  // sum_i f_i = 0 and sum_i x_i x f_i = 0 for the consistent force at random
+  // states (the paper force has a net torque for p = 2).
+  std::mt19937 rng(14);
+  double worst = 0, paper = 1e300;
+  auto check = [&](auto e, int kind) {
+    constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
+    const NodeVector<N> x = random_state<N>(rng, e, kind);
+    auto net = [&](const NodeVector<N>& f) {
+      Eigen::Vector3d F = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
+      double scale = 0;
+      for (int i = 0; i < N; ++i) {
+        F += f.template segment<3>(3 * i);
+        L += x.template segment<3>(3 * i).cross(f.template segment<3>(3 * i));
+        scale += f.template segment<3>(3 * i).norm() * (1 + x.template segment<3>(3 * i).norm());
+      }
+      return std::make_pair(F.norm() / scale, L.norm() / scale);
+    };
+    const auto [F, L] = net(force<N>(e, x, {}));
+    EXPECT_LT(F, 1e-14);
+    EXPECT_LT(L, 1e-14);
+    worst = std::max({worst, F, L});
+    if (N == 10) paper = std::min(paper, net(force<N>(e, x, paper_options())).second);
+  };
+  for (int k = 0; k < 10; ++k)
+    for (int kind = 2; kind < 4; ++kind) {
+      check(random_element<4>(rng), kind);
+      check(random_element<10>(rng), kind);
+    }
+  std::printf("net force / torque of the consistent force: max %.2e relative; paper force N=10 torque min %.2e\n",
+              worst, paper);
+  EXPECT_GT(paper, 1e-5);
+}
+
+TEST(Corotation, CorotatedStiffnessIsGaussNewtonAndKillsRigidVelocities) {
+  // J^T K0 J with J = du/dx by central differences of u; J v = 0 for rigid
+  // velocities at any rotation.
+  std::mt19937 rng(15);
+  auto check = [&](auto e, int kind) {
+    constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
+    const NodeVector<N> x = random_state<N>(rng, e, kind);
+    NodeMatrix<N> Kc;
+    const CorotationInfo info = bbfem::corotated_stiffness<N>(e.K0, e.X, x, e.G, {}, Kc);
+    EXPECT_FALSE(info.rotation_singular);
+    auto u_of = [&](const NodeVector<N>& y) {
+      const Eigen::Matrix3d R = bbfem::rotation_of(corner_F(e, y), 0.0).R;
+      NodeVector<N> u;
+      for (int i = 0; i < N; ++i) u.template segment<3>(3 * i) = R.transpose() * y.template segment<3>(3 * i) - e.X.template segment<3>(3 * i);
+      return u;
+    };
+    NodeMatrix<N> J;
+    const double step = 1e-6 * e.size;
+    for (int j = 0; j < 3 * N; ++j) {
+      NodeVector<N> xp = x, xm = x;
+      xp(j) += step;
+      xm(j) -= step;
+      J.col(j) = (u_of(xp) - u_of(xm)) / (2 * step);
+    }
+    EXPECT_LT(rel_diff(Kc, NodeMatrix<N>(J.transpose() * e.K0 * J)), 1e-7) << "N=" << N << " kind " << kind;
+    const Eigen::Vector3d w = random_vector(rng), t = random_vector(rng);
+    NodeVector<N> v;
+    for (int i = 0; i < N; ++i) v.template segment<3>(3 * i) = t + w.cross(x.template segment<3>(3 * i));
+    EXPECT_LT((Kc * v).norm(), 1e-12 * Kc.norm() * v.norm());
+  };
+  for (int k = 0; k < 4; ++k)
+    for (int kind = 0; kind < 4; ++kind) {
+      check(random_element<4>(rng), kind);
+      check(random_element<10>(rng), kind);
+    }
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ MaterialSpec rubber() {
 MechanicalOptions corotational(bool exact, double threshold = 0.0, double damping = 0.0) {
   MechanicalOptions o;
   o.model = MaterialSpec::Model::corotational;
-  o.corotation.exact_tangent = exact;
+  o.corotation.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
   o.corotation.inversion_threshold = threshold;
   o.damping_mass = damping;
   return o;

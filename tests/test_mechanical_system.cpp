@@ -23,7 +23,7 @@ MaterialSpec material(MaterialSpec::Model model) {
 MechanicalOptions options(MaterialSpec::Model model, bool exact = false) {
   MechanicalOptions o;
   o.model = model;
-  o.corotation.exact_tangent = exact;
+  o.corotation.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
   return o;
 }
 
@@ -118,19 +118,59 @@ TEST(MechanicalSystem, EffectiveMatrixAndRayleighDamping) {
   MechanicalSystem s(m, o, Eigen::VectorXd::Zero(m.num_free()));
   CscMatrix K_rest, A, K;
   assemble_stiffness(m, K_rest);
-  const Eigen::VectorXd u = Eigen::VectorXd::Constant(m.num_free(), 0.01), v = Eigen::VectorXd::LinSpaced(m.num_free(), -1, 1);
+  const Eigen::MatrixXd M = s.mass().to_dense();
+  const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(m.num_free(), -1, 1);
   Eigen::VectorXd f, Dv;
-  s.internal_force_and_tangent(u, f, K);
+  // At rest the corotated damping stiffness is the rest stiffness.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_free());
+  s.internal_force_and_tangent(zero, f, K);
   s.effective_matrix(2.0, 3.0, 5.0, K, A);
-  const Eigen::MatrixXd M = s.mass().to_dense(), D = 0.7 * M + 0.01 * K_rest.to_dense();
-  EXPECT_LT((A.to_dense() - (2 * M + 3 * D + 5 * K.to_dense())).norm(), 1e-12 * A.to_dense().norm());
-  s.damping_times(v, Dv);
+  const Eigen::MatrixXd D0 = 0.7 * M + 0.01 * K_rest.to_dense();
+  EXPECT_LT((A.to_dense() - (2 * M + 3 * D0 + 5 * K.to_dense())).norm(), 1e-12 * A.to_dense().norm());
+  s.damping_force(zero, v, Dv);
+  EXPECT_LT((Dv - D0 * v).norm(), 1e-12 * (D0 * v).norm());
+  // Deformed: D(u) of the effective matrix is the matrix of the damping
+  // force at the same u, and differs from the rest one.
+  const Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(m.num_free(), 0.0, 0.05);
+  s.internal_force_and_tangent(u, f, K);
+  s.effective_matrix(0.0, 1.0, 0.0, K, A);
+  const Eigen::MatrixXd D = A.to_dense();
+  EXPECT_LT((D - D.transpose()).norm(), 1e-13 * D.norm());
+  s.damping_force(u, v, Dv);
   EXPECT_LT((Dv - D * v).norm(), 1e-12 * (D * v).norm());
-  // residual r = M a + D v + f(u) - f_ext
+  EXPECT_GT((D - D0).norm(), 1e-4 * D0.norm());
+  // residual r = M a + D(u) v + f(u) - f_ext
   Eigen::VectorXd r;
   const Eigen::VectorXd a = Eigen::VectorXd::Ones(m.num_free());
   s.residual(u, v, a, r);
   EXPECT_LT((r - (M * a + D * v + f)).norm(), 1e-12 * r.norm());
+}
+
+TEST(MechanicalSystem, CorotatedStiffnessDampingSparesRigidMotion) {
+  // A free P2 body turned by 100 degrees and deformed, moving rigidly: the
+  // stiffness-damping force vanishes for the corotational material at any
+  // rotation, while the rest stiffness would damp the rotation.
+  const Model m = make_model(box_mesh(Vec3(1, 0.3, 0.2), {2, 1, 1}), 2, material(MaterialSpec::Model::linear), {});
+  MechanicalOptions o = options(MaterialSpec::Model::corotational);
+  o.damping_stiffness = 0.01;
+  MechanicalSystem s(m, o, Eigen::VectorXd::Zero(m.num_free()));
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(1.75, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const Vec3 omega(0.3, -2.0, 1.1), vt(0.5, 0.1, -0.2);
+  Eigen::VectorXd u = rigid_motion(m, Q, Vec3(0.2, 0.3, 0.4)), v(m.num_free());
+  for (int n = 0; n < m.space.num_control_points(); ++n)
+    v.segment<3>(3 * n) = vt + omega.cross(m.space.rest_positions[n] + u.segment<3>(3 * n));
+  Eigen::VectorXd Dv;
+  s.damping_force(u, v, Dv);
+  CscMatrix K_rest;
+  assemble_stiffness(m, K_rest);
+  Eigen::VectorXd Kv;
+  K_rest.multiply(v, Kv);
+  std::printf("rigid velocity: |D(u) v| = %.2e, |beta K_rest v| = %.2e\n", Dv.norm(), 0.01 * Kv.norm());
+  EXPECT_LT(Dv.norm(), 1e-12 * 0.01 * Kv.norm());
+  EXPECT_LT(std::abs(s.dissipation_power(u, v)), 1e-12 * 0.01 * std::abs(v.dot(Kv)));
+  // A deformation rate is damped.
+  const Eigen::VectorXd w = Eigen::VectorXd::LinSpaced(m.num_free(), -1, 1);
+  EXPECT_GT(s.dissipation_power(u, w), 0.0);
 }
 
 TEST(MechanicalSystem, LinearMaterialNeedsNoElementData) {

@@ -95,7 +95,8 @@ TEST(Scene, AbsentKeysKeepTheDefaults) {
   EXPECT_EQ(s.integrator.method, IntegratorSpec::Method::static_solve);
   EXPECT_EQ(s.integrator.dt, d.integrator.dt);
   EXPECT_EQ(s.integrator.table, d.integrator.table);
-  EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::warped);
+  EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::exact);
+  EXPECT_EQ(s.material.corotation, MaterialSpec::Corotation::consistent);
   EXPECT_EQ(s.time.end, d.time.end);
   EXPECT_FALSE(s.output.vtu);
   EXPECT_NO_THROW(check_supported(s));
@@ -105,7 +106,7 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   const Scene s = parse_scene(R"({
     "mesh": {"surface": "part.off", "cell_size": 0.1, "facet_size": 0.2, "facet_distance": 0.01, "seed": 7},
     "degree": 1,
-    "material": {"model": "corotational", "inversion_threshold": 0.25,
+    "material": {"model": "corotational", "inversion_threshold": 0.25, "corotation": "paper",
                  "regions": [{"box": {"min": [0, 0, 0], "max": [1, 1, 1]}, "young": 2e6}]},
     "fixed": [{"box": {"min": [0, 0, 0], "max": [0, 1, 1]}, "components": "zx"}],
     "initial": {"velocity": {"angular": [0, 0, 1]}, "scale": [1, 1, -1]},
@@ -121,6 +122,7 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(s.degree, 1);
   EXPECT_EQ(s.material.model, MaterialSpec::Model::corotational);
   EXPECT_EQ(s.material.inversion_threshold, 0.25);
+  EXPECT_EQ(s.material.corotation, MaterialSpec::Corotation::paper);
   ASSERT_EQ(s.material.regions.size(), 1u);
   EXPECT_EQ(s.material.regions[0].young, 2e6);
   EXPECT_FALSE(s.material.regions[0].poisson);
@@ -334,6 +336,15 @@ const Malformed kMalformed[] = {
     {"material_poisson_half", material(R"("poisson": 0.5)"), "material.poisson: must be in (-1, 0.5), got 0.5"},
     {"material_poisson_minus_one", material(R"("poisson": -1)"), "material.poisson: must be in (-1, 0.5), got -1"},
     {"material_density", material(R"("density": 0)"), "material.density: must be > 0, got 0"},
+    {"material_corotation_linear", material(R"("corotation": "paper")"),
+     "material.corotation: applies only to model 'corotational'"},
+    {"material_corotation_name",
+     with(R"("material": {"model": "corotational", "corotation": "exact"})"),
+     R"(material.corotation: must be one of "consistent", "paper", got string "exact")"},
+    {"integrator_projected_paper",
+     with(R"("material": {"model": "corotational", "corotation": "paper"}, )"
+          R"("integrator": {"method": "ida", "tangent": "projected"})"),
+     "integrator.tangent: 'projected' needs material.model 'corotational' with corotation 'consistent'"},
     {"material_threshold", material(R"("inversion_threshold": 1)"),
      "material.inversion_threshold: must be in [0, 1), got 1"},
     {"material_threshold_negative", material(R"("inversion_threshold": -0.1)"),
@@ -421,7 +432,7 @@ const Malformed kMalformed[] = {
     {"integrator_table_empty", integrator("arkode", R"("table": "")"), "integrator.table: must not be empty"},
     {"integrator_max_step", integrator("arkode", R"("max_step": -1)"), "integrator.max_step: must be >= 0, got -1"},
     {"integrator_tangent", integrator("static", R"("tangent": "secant")"),
-     R"(integrator.tangent: must be one of "warped", "exact", got string "secant")"},
+     R"(integrator.tangent: must be one of "warped", "exact", "projected", got string "secant")"},
     // time
     {"time_end_zero", with(R"("time": {"end": 0})"), "time.end: must be > 0, got 0"},
     {"time_output_every_zero", with(R"("time": {"output_every": 0})"), "time.output_every: must be > 0, got 0"},

@@ -34,7 +34,7 @@ MaterialSpec material(MaterialSpec::Model model, double young) {
 MechanicalOptions corotational_exact(double damping_mass = 0, double damping_stiffness = 0) {
   MechanicalOptions o;
   o.model = MaterialSpec::Model::corotational;
-  o.corotation.exact_tangent = true;
+  o.corotation.tangent = bbfem::CorotationTangent::exact;
   o.damping_mass = damping_mass;
   o.damping_stiffness = damping_stiffness;
   return o;
@@ -90,6 +90,18 @@ Eigen::MatrixXd central_differences(G&& g, const Eigen::VectorXd& x, double h) {
   return D;
 }
 
+/// d(D(u) v)/du by central differences: the one term the Newton matrices
+/// leave out (of order beta |v|, from corotated stiffness damping).
+Eigen::MatrixXd damping_derivative(MechanicalSystem& system, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+  return central_differences(
+      [&](const Eigen::VectorXd& x) {
+        Eigen::VectorXd Dv;
+        system.damping_force(x, v, Dv);
+        return Dv;
+      },
+      u, 1e-6);
+}
+
 TEST(Sundials, IdaNewtonMatrixMatchesCentralDifferencesOfTheResidual) {
   DeformedBar bar;
   // Rayleigh damping on, so that D shows up in both blocks of the matrix.
@@ -101,15 +113,21 @@ TEST(Sundials, IdaNewtonMatrixMatchesCentralDifferencesOfTheResidual) {
   y << bar.u, bar.v;
   yp = Eigen::VectorXd::Random(2 * n) * 3;
   const double cj = 37.5;
-  const long fallbacks_before = system.counters().tangent_fallbacks;
+  const long fallbacks_before = system.counters().singular_rotations;
   const Eigen::MatrixXd J = ida.newton_matrix(0, y, cj);
-  EXPECT_EQ(system.counters().tangent_fallbacks, fallbacks_before) << "the exact tangent fell back to the warped one";
+  EXPECT_EQ(system.counters().singular_rotations, fallbacks_before) << "the exact tangent fell back to the warped one";
   const double h = 1e-6;
   const auto F_of_y = [&](const Eigen::VectorXd& x) { return ida.residual(0, x, yp); };
   const auto F_of_yp = [&](const Eigen::VectorXd& x) { return ida.residual(0, y, x); };
   const Eigen::MatrixXd dFdy = central_differences(F_of_y, y, h), dFdyp = central_differences(F_of_yp, yp, h);
   const Eigen::MatrixXd fd = dFdy + cj * dFdyp;
-  const double error = worst_column_error(J, fd);
+  // Exact but for d(D(u) v)/du, which the matrix leaves out by design.
+  const Eigen::MatrixXd G = damping_derivative(system, bar.u, bar.v);
+  Eigen::MatrixXd J_full = J;
+  J_full.bottomLeftCorner(n, n) += G;
+  const double error = worst_column_error(J_full, fd);
+  EXPECT_GT(G.norm(), 0.0);
+  EXPECT_LT(G.norm(), 1e-2 * J.bottomLeftCorner(n, n).norm());
   std::printf("IDA Newton matrix (2n = %d, cj = %g): worst column error against central differences %.2e\n",
               2 * n, cj, error);
   EXPECT_LT(error, 1e-6);
@@ -127,7 +145,10 @@ TEST(Sundials, ArkodeJacobianAndNewtonMatrixMatchCentralDifferencesOfTheRhs) {
   Eigen::VectorXd y(2 * n);
   y << bar.u, bar.v;
   const Eigen::MatrixXd J = ark.jacobian(0, y);
-  const Eigen::MatrixXd fd = central_differences([&](const Eigen::VectorXd& x) { return ark.rhs(0, x); }, y, 1e-6);
+  Eigen::MatrixXd fd = central_differences([&](const Eigen::VectorXd& x) { return ark.rhs(0, x); }, y, 1e-6);
+  // Exact but for d(D(u) v)/du (the velocity block of the rhs is
+  // -(D(u) v + f(u) - f_ext)), which the Jacobian leaves out by design.
+  fd.bottomLeftCorner(n, n) += damping_derivative(system, bar.u, bar.v);
   const double error = worst_column_error(J, fd);
   EXPECT_LT(error, 1e-6);
 
@@ -363,6 +384,92 @@ TEST(Sundials, JacobianEveryStepRebuildsTheNewtonMatrixAtEveryStep) {
               al.jacobian_evaluations, al.steps, ae.jacobian_evaluations, ae.steps);
   EXPECT_LT(al.jacobian_evaluations, al.steps);
   EXPECT_GE(ae.jacobian_evaluations, ae.steps);
+}
+
+/// The damped falling bar: mass and corotated stiffness damping.
+struct DampedFallingBar {
+  Model model = make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2,
+                           material(MaterialSpec::Model::corotational, 1e6), {wall()});
+  MechanicalSystem system{model, corotational_exact(2.0, 0.002), gravity(model)};
+  Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_free());
+  /// kinetic + elastic - f_ext . u + dissipated: constant along the exact motion.
+  double balance(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double dissipated) {
+    return system.kinetic_energy(v) + system.elastic_energy(u) - system.external_force().dot(u) + dissipated;
+  }
+};
+
+TEST(Sundials, DissipatedEnergyClosesTheEnergyBalanceOfDampedSteppers) {
+  // The damping work is integrated over every internal step (Gauss on the
+  // dense output), so the balance holds to the integration tolerance at any
+  // output time, however the output times cut the steps.
+  DampedFallingBar bar;
+  auto klu = make_klu_solver();
+  IntegratorSpec spec;
+  spec.rtol = 1e-6;
+  spec.atol = 1e-9;
+  for (auto method : {IntegratorSpec::Method::ida, IntegratorSpec::Method::arkode}) {
+    spec.method = method;
+    auto stepper = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
+    auto once = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
+    Eigen::VectorXd u = bar.zero, v = bar.zero, u1, v1;
+    double worst = 0, kinetic = 0, previous = 0;
+    for (int k = 1; k <= 10; ++k) {
+      stepper->advance_to(0.0137 * k, u, v);  // cuts steps anywhere
+      worst = std::max(worst, std::abs(bar.balance(u, v, stepper->dissipated())));
+      kinetic = std::max(kinetic, bar.system.kinetic_energy(v));
+      EXPECT_GT(stepper->dissipated(), previous);
+      previous = stepper->dissipated();
+    }
+    once->advance_to(0.0137 * 10, u1, v1);
+    std::printf("%s: energy balance error %.2e of the largest kinetic energy %.3g J; dissipated %.6g J "
+                "(one output: %.6g J)\n",
+                stepper->method().c_str(), worst / kinetic, kinetic, stepper->dissipated(), once->dissipated());
+    EXPECT_LT(worst, 1e-5 * kinetic) << stepper->method();
+    EXPECT_NEAR(once->dissipated(), stepper->dissipated(), 1e-6 * stepper->dissipated()) << stepper->method();
+  }
+  // Implicit Euler books h v+ . D(u+) v+ per step; its own numerical
+  // dissipation comes on top, so the balance only decreases.
+  spec.method = IntegratorSpec::Method::implicit_euler;
+  spec.dt = 0.005;
+  spec.newton = IntegratorSpec::Newton::full;
+  auto euler = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
+  Eigen::VectorXd u = bar.zero, v = bar.zero;
+  euler->advance_to(0.1, u, v);
+  EXPECT_GT(euler->dissipated(), 0);
+  EXPECT_LE(bar.balance(u, v, euler->dissipated()), 0);
+}
+
+TEST(Sundials, DampedSteppingKeepsTheStepLimitAndItsMessage) {
+  // With damping IDA and ARKODE step one internal step at a time: the step
+  // limit per advance_to and its message stay those of the normal mode.
+  DampedFallingBar bar;
+  auto klu = make_klu_solver();
+  IdaOptions o;
+  o.max_step = 1e-6;
+  o.max_steps = 20;
+  IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
+  Eigen::VectorXd u, v;
+  try {
+    ida.advance_to(0.1, u, v);
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
+    EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
+  }
+  ArkodeOptions a;
+  a.max_step = 1e-6;
+  a.max_steps = 20;
+  ArkodeStepper ark(bar.system, a, bar.zero, bar.zero);
+  try {
+    ark.advance_to(0.1, u, v);
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("ARKStepEvolve failed with flag -1 (ARK_TOO_MUCH_WORK) at t = "), std::string::npos)
+        << what;
+    EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

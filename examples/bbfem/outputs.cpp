@@ -37,7 +37,7 @@ OutputFolder::OutputFolder(const std::string& dir, const Problem& problem)
 }
 
 void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v,
-                          const EnergyRow& e) {
+                          const EnergyRow& e, const MomentumRow& m) {
   Timer timer;
   const Model& model = problem_.model;
   for (std::size_t k = 0; k < problem_.probes.size(); ++k) {
@@ -45,7 +45,9 @@ void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::Vecto
     probe_rows_ += csv({t}) + ',' + problem_.scene.probes[k].name + ',' +
                    csv({d.x(), d.y(), d.z()}) + '\n';
   }
-  energy_rows_ += csv({e.t, e.kinetic, e.elastic, e.gravity, e.kinetic + e.elastic + e.gravity}) + '\n';
+  energy_rows_ += csv({t, e.kinetic, e.elastic, e.gravity, e.external_work, e.dissipated, e.total()}) + '\n';
+  momentum_rows_ += csv({t, m.linear.x(), m.linear.y(), m.linear.z(), m.angular.x(), m.angular.y(), m.angular.z()}) +
+                    '\n';
   if (problem_.scene.output.vtu) {
     char name[64];
     std::snprintf(name, sizeof name, "frames/frame_%05zu.vtu", frames_.size());
@@ -69,7 +71,8 @@ void OutputFolder::flush() {
   Timer timer;
   write_file_atomically((fs::path(dir_) / "probes.csv").string(), "t,probe,ux,uy,uz\n" + probe_rows_);
   write_file_atomically((fs::path(dir_) / "energy.csv").string(),
-                        "t,kinetic,elastic,gravity,total\n" + energy_rows_);
+                        "t,kinetic,elastic,gravity,external_work,dissipated,total\n" + energy_rows_);
+  write_file_atomically((fs::path(dir_) / "momentum.csv").string(), "t,px,py,pz,lx,ly,lz\n" + momentum_rows_);
   if (problem_.scene.output.vtu) write_pvd((fs::path(dir_) / "series.pvd").string(), frames_);
   seconds_ += timer.seconds();
 }

@@ -1,6 +1,6 @@
-// The output folder of a run: probes.csv, energy.csv, frames/*.vtu with
-// series.pvd, and stats.json. Every file is written under a temporary name
-// and renamed.
+// The output folder of a run: probes.csv, energy.csv, momentum.csv,
+// frames/*.vtu with series.pvd, and stats.json. Every file is written under a
+// temporary name and renamed.
 #pragma once
 
 #include "scene_setup.hpp"
@@ -12,8 +12,18 @@
 
 namespace bbfem::cli {
 
+/// One row of energy.csv. gravity is the potential -f_g . u, external_work
+/// the work f_loads . u of the (constant) face loads, dissipated the energy
+/// damping took from t = 0, so that total() is conserved by the equations of
+/// motion.
 struct EnergyRow {
-  double t = 0, kinetic = 0, elastic = 0, gravity = 0;
+  double t = 0, kinetic = 0, elastic = 0, gravity = 0, external_work = 0, dissipated = 0;
+  double total() const { return kinetic + elastic + gravity - external_work + dissipated; }
+};
+
+/// One row of momentum.csv: linear momentum and angular momentum about the origin.
+struct MomentumRow {
+  Eigen::Vector3d linear = Eigen::Vector3d::Zero(), angular = Eigen::Vector3d::Zero();
 };
 
 class OutputFolder {
@@ -21,13 +31,14 @@ class OutputFolder {
   /// Creates the folder (and frames/ when frames are asked for).
   OutputFolder(const std::string& dir, const Problem& problem);
 
-  /// Records one output time: probe values, energies, and a frame when the
-  /// scene asks for VTU output. u and v hold 3 entries per control point.
+  /// Records one output time: probe values, energies, momenta, and a frame
+  /// when the scene asks for VTU output. u and v hold 3 entries per control
+  /// point.
   void record(double t, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full,
-              const EnergyRow& energy);
+              const EnergyRow& energy, const MomentumRow& momentum);
 
-  /// Writes probes.csv, energy.csv and series.pvd as recorded so far, so a
-  /// long run can be looked at while it goes on.
+  /// Writes probes.csv, energy.csv, momentum.csv and series.pvd as recorded
+  /// so far, so a long run can be looked at while it goes on.
   void flush();
 
   void write_stats(const nlohmann::json& stats);
@@ -38,7 +49,7 @@ class OutputFolder {
  private:
   std::string dir_;
   const Problem& problem_;
-  std::string probe_rows_, energy_rows_;
+  std::string probe_rows_, energy_rows_, momentum_rows_;
   std::vector<std::pair<double, std::string>> frames_;
   double seconds_ = 0;
 };

@@ -1,6 +1,7 @@
 #include "run_dynamic.hpp"
 
 #include "atomic_file.hpp"
+#include "divergence_check.hpp"
 #include "stepper.hpp"
 #include "mechanical_system.hpp"
 #include "outputs.hpp"
@@ -20,7 +21,13 @@ MechanicalOptions mechanical_options(const Scene& s) {
   MechanicalOptions o;
   o.model = s.material.model;
   o.corotation.inversion_threshold = s.material.inversion_threshold;
-  o.corotation.exact_tangent = s.integrator.tangent == IntegratorSpec::Tangent::exact;
+  o.corotation.force = s.material.corotation == MaterialSpec::Corotation::paper ? CorotationForce::paper
+                                                                                : CorotationForce::consistent;
+  switch (s.integrator.tangent) {
+    case IntegratorSpec::Tangent::warped: o.corotation.tangent = CorotationTangent::warped; break;
+    case IntegratorSpec::Tangent::exact: o.corotation.tangent = CorotationTangent::exact; break;
+    case IntegratorSpec::Tangent::projected: o.corotation.tangent = CorotationTangent::projected; break;
+  }
   o.damping_mass = s.damping_mass;
   o.damping_stiffness = s.damping_stiffness;
   return o;
@@ -55,14 +62,24 @@ class Progress {
   bool printed_ = false;
 };
 
-EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, const Eigen::VectorXd& u_free,
-                   const Eigen::VectorXd& v_free, const Eigen::VectorXd& u_full) {
+/// The energies at (u, v): gravity and face loads are constant in time, so
+/// their potential and work are exact dot products with u; the dissipated
+/// energy is the stepper's own integral over its steps.
+EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, const Stepper& stepper,
+                   const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free, const Eigen::VectorXd& u_full) {
   EnergyRow e;
   e.t = t;
   e.kinetic = system.kinetic_energy(v_free);
   e.elastic = system.elastic_energy(u_free);
-  if (p.gravity_force.size()) e.gravity = -p.gravity_force.dot(u_full);
+  if (p.gravity_force.size()) e.gravity = 0.0 - p.gravity_force.dot(u_full);  // 0, not -0, at rest
+  if (p.traction_force.size()) e.external_work = p.traction_force.dot(u_full);
+  e.dissipated = stepper.dissipated();
   return e;
+}
+
+MomentumRow momenta(const MechanicalSystem& system, const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free) {
+  const MechanicalSystem::Momentum m = system.momentum(u_free, v_free);
+  return {m.linear, m.angular};
 }
 
 }  // namespace
@@ -84,9 +101,13 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   Eigen::VectorXd u = problem.u0, v = problem.v0;
   OutputFolder out(out_dir, problem);
   std::string solver_rows = "t,steps,newton_iterations,last_step,svd_fallbacks,inverted\n";
+  DivergenceCheck divergence(model, !system.has_damping());
+  // Records the output time t, then checks the state for divergence (after
+  // t = 0): the row of a diverged state is kept, whole, to show it.
   auto record = [&](double t) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
-    out.record(t, u_full, v_full, energies(t, problem, system, u, v, u_full));
+    const EnergyRow energy = energies(t, problem, system, *stepper, u, v, u_full);
+    out.record(t, u_full, v_full, energy, momenta(system, u, v));
     const StepperStatus st = stepper->status();
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);
@@ -95,6 +116,8 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
     std::snprintf(row, sizeof row, "%.17g,%ld,%ld,%.17g,%d,%ld\n", t, st.steps, st.newton_iterations, st.last_step,
                   mc.last_svd_fallbacks, inverted);
     solver_rows += row;
+    if (t == 0) divergence.start(energy);
+    else divergence.check(u_full, v_full, energy);
   };
   record(0.0);
 
@@ -126,11 +149,14 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   counters["convergence_failures"] = st.convergence_failures;
   counters["rotation_updates"] = mc.rotation_updates;
   counters["svd_fallbacks"] = mc.svd_fallbacks;
-  counters["tangent_fallbacks"] = mc.tangent_fallbacks;
+  counters["singular_rotations"] = mc.singular_rotations;
   nlohmann::json settings = stepper->settings();
   settings["degree"] = model.degree();
   settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";
-  settings["tangent"] = scene.integrator.tangent == IntegratorSpec::Tangent::exact ? "exact" : "warped";
+  const char* tangents[] = {"warped", "exact", "projected"};
+  settings["tangent"] = tangents[static_cast<int>(scene.integrator.tangent)];
+  if (scene.material.model == MaterialSpec::Model::corotational)
+    settings["corotation"] = scene.material.corotation == MaterialSpec::Corotation::paper ? "paper" : "consistent";
   settings["inversion_threshold"] = scene.material.inversion_threshold;
   nlohmann::json stats = {
       {"method", stepper->method()},

@@ -20,10 +20,12 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   const Eigen::VectorXd u = expand_from_free(model, r.u);
   EnergyRow energy;
   // Elastic energy 1/2 u.K u = 1/2 u.f at equilibrium; the potential of
-  // gravity is -f_g.u (work of the body force, relative to the rest shape).
+  // gravity is -f_g.u (work of the body force, relative to the rest shape),
+  // the work of the face loads f_l.u.
   energy.elastic = 0.5 * r.u.dot(f);
-  if (problem.gravity_force.size()) energy.gravity = -problem.gravity_force.dot(u);
-  out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy);
+  if (problem.gravity_force.size()) energy.gravity = 0.0 - problem.gravity_force.dot(u);
+  if (problem.traction_force.size()) energy.external_work = problem.traction_force.dot(u);
+  out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MomentumRow{});
   out.flush();
 
   nlohmann::json counters = zero_counters();

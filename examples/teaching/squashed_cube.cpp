@@ -12,9 +12,14 @@
 // the mirror image. Mass damping lets the cube settle; fixed-step implicit
 // Euler (the linearized scheme: one linear solve per step) carries it there.
 // The program prints how many elements needed the SVD as it recovers, and
-// exits 0 when the cube is back in shape to 1e-3 of its size.
+// exits 0 when the cube is back in shape to 1e-6 of its size. "In shape"
+// is the distance from the bottom centre to the top centre: the internal
+// forces carry no net torque, but a deforming free body may still turn
+// (its angular momentum stays 0, its orientation need not), and this one
+// settles tilted by about 11 degrees.
 #include "implicit_euler.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -49,18 +54,20 @@ int main(int argc, char** argv) {
   for (int step = 1; step <= 400; ++step) {
     euler.step(u, v);
     const Eigen::VectorXd uf = expand_from_free(model, u);
-    // Height: the top-centre control point over the bottom-centre one.
-    height = 0;
+    // Height: from the bottom-centre control point to the top-centre one,
+    // signed by the orientation in z.
+    Vec3 top = Vec3::Zero(), bottom = Vec3::Zero();
     for (int k = 0; k < model.space.num_control_points(); ++k) {
       const Vec3& X = model.space.rest_positions[k];
-      if ((X - Vec3(0.5, 0.5, 1)).norm() < 1e-12) height += X.z() + uf[3 * k + 2];
-      if ((X - Vec3(0.5, 0.5, 0)).norm() < 1e-12) height -= X.z() + uf[3 * k + 2];
+      if ((X - Vec3(0.5, 0.5, 1)).norm() < 1e-12) top = X + uf.segment<3>(3 * k);
+      if ((X - Vec3(0.5, 0.5, 0)).norm() < 1e-12) bottom = X + uf.segment<3>(3 * k);
     }
+    height = std::copysign((top - bottom).norm(), top.z() - bottom.z());
     if (step <= 5 || step % 50 == 0)
       std::printf("step %3d  t = %.2f  height %+.4f  SVD elements %d\n", step, step * 0.01, height,
                   system.counters().last_svd_fallbacks);
   }
-  const bool ok = std::abs(height - 1.0) < 1e-3 && system.counters().last_svd_fallbacks == 0;
+  const bool ok = std::abs(height - 1.0) < 1e-6 && system.counters().last_svd_fallbacks == 0;
   std::printf("%s: height %.6f after 4 s\n", ok ? "recovered" : "NOT recovered", height);
   return ok ? 0 : 1;
 }
