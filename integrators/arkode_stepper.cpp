@@ -78,8 +78,7 @@ struct ArkodeStepper::Impl {
   const int n;
   int order = 0;
   double t = 0;  // the latest output time
-  double t_done = 0;      // damping work is summed up to here (t, or less after a failure)
-  double dissipated = 0;  // damping work from 0 to t_done
+  DissipationLedger ledger;  // damping work, only with damping
   CallbackGuard guard;
   ErrorMessage message;
 
@@ -216,41 +215,37 @@ struct ArkodeStepper::Impl {
     if (flag < 0) fail("ARKStepEvolve", flag);
   }
 
-  /// With damping: ARK_ONE_STEP steps until t_n >= t_out, adding the damping
-  /// work of each step's part in [t, t_out] (the rest of the last step is
-  /// added by the next call), then ARK_NORMAL returns y(t_out) from the dense
-  /// output without stepping: the same steps and the same y(t_out) as
-  /// ARK_NORMAL alone, whose step count limit per call this keeps too.
+  /// With damping: ARK_ONE_STEP steps with the damping work summed over
+  /// each step (step_with_dissipation), then ARK_NORMAL returns y(t_out)
+  /// from the dense output without stepping.
   void step_with_dissipation(double t_out, realtype* t_reached) {
-    // The Hermite interpolant of degree > 3 evaluates fi, so the callbacks
-    // may run (and fail) here too.
-    const auto dense = [&](double tq, N_Vector out) {
-      const int flag = ARKStepGetDky(mem.get(), tq, 0, out);
-      guard.rethrow_if_any();
-      if (flag < 0) fail("ARKStepGetDky", flag);
+    OneStepper ark;
+    ark.current_time = [&] {
+      realtype tn = 0;
+      check(ARKStepGetCurrentTime(mem.get(), &tn), "ARKStepGetCurrentTime");
+      return double(tn);
     };
-    const auto steps = [&] {
+    ark.steps = [&] {
       long nst = 0;
       check(ARKStepGetNumSteps(mem.get(), &nst), "ARKStepGetNumSteps");
       return nst;
     };
-    const long steps_before = steps();
-    for (;;) {
-      realtype tn = 0;
-      check(ARKStepGetCurrentTime(mem.get(), &tn), "ARKStepGetCurrentTime");
-      if (tn > t_done) {
-        const double b = std::min<double>(tn, t_out);
-        dissipated += damping_work(system, t_done, b, dense, dense_y.get());
-        t_done = b;
-      }
-      if (tn >= t_out) break;
-      if (steps() - steps_before >= options.max_steps) {
-        message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
-        fail("ARKStepEvolve", ARK_TOO_MUCH_WORK);
-      }
-      realtype t_step = tn;
+    ark.step = [&] {
+      realtype t_step = 0;
       evolve(t_out, &t_step, ARK_ONE_STEP);
-    }
+    };
+    // The Hermite interpolant of degree > 3 evaluates fi, so the callbacks
+    // may run (and fail) here too.
+    ark.dense = [&](double tq, N_Vector out) {
+      const int flag = ARKStepGetDky(mem.get(), tq, 0, out);
+      guard.rethrow_if_any();
+      if (flag < 0) fail("ARKStepGetDky", flag);
+    };
+    ark.too_much_work = [&](double tn) {
+      message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
+      fail("ARKStepEvolve", ARK_TOO_MUCH_WORK);
+    };
+    sundials::step_with_dissipation(system, t_out, options.max_steps, ark, dense_y.get(), ledger);
     evolve(t_out, t_reached, ARK_NORMAL);
   }
 
@@ -284,7 +279,7 @@ void ArkodeStepper::advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd
 
 double ArkodeStepper::time() const { return impl_->t; }
 
-double ArkodeStepper::dissipated() const { return impl_->dissipated; }
+double ArkodeStepper::dissipated() const { return impl_->ledger.dissipated; }
 
 StepperStatus ArkodeStepper::status() const { return impl_->status(); }
 

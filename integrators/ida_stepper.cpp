@@ -56,8 +56,7 @@ struct IdaStepper::Impl {
   const IdaOptions options;
   const int n;
   double t = 0;  // the latest output time
-  double t_done = 0;      // damping work is summed up to here (t, or less after a failure)
-  double dissipated = 0;  // damping work from 0 to t_done
+  DissipationLedger ledger;  // damping work, only with damping
   CallbackGuard guard;
   ErrorMessage message;
 
@@ -193,45 +192,34 @@ struct IdaStepper::Impl {
     if (flag < 0) fail("IDASolve", flag);
   }
 
-  /// The current internal time t_n (the end of the last step).
-  double current_time() {
-    realtype tn = 0;
-    check(IDAGetCurrentTime(mem.get(), &tn), "IDAGetCurrentTime");
-    return tn;
-  }
-
-  /// With damping: IDA_ONE_STEP steps until t_n >= t_out, adding the damping
-  /// work of each step's part in [t, t_out] (the rest of the last step is
-  /// added by the next call), then IDA_NORMAL returns y(t_out) from the
-  /// interpolating polynomial without stepping: the same steps and the same
-  /// y(t_out) as IDA_NORMAL alone, whose step count limit per call this
-  /// keeps too.
+  /// With damping: IDA_ONE_STEP steps with the damping work summed over
+  /// each step (step_with_dissipation), then IDA_NORMAL returns y(t_out)
+  /// from the interpolating polynomial without stepping.
   void step_with_dissipation(double t_out, realtype* t_reached) {
-    const auto dense = [&](double tq, N_Vector out) {
-      const int flag = IDAGetDky(mem.get(), tq, 0, out);
-      if (flag < 0) fail("IDAGetDky", flag);
+    OneStepper ida;
+    ida.current_time = [&] {
+      realtype tn = 0;
+      check(IDAGetCurrentTime(mem.get(), &tn), "IDAGetCurrentTime");
+      return double(tn);
     };
-    const auto steps = [&] {
+    ida.steps = [&] {
       long nst = 0;
       check(IDAGetNumSteps(mem.get(), &nst), "IDAGetNumSteps");
       return nst;
     };
-    const long steps_before = steps();
-    for (;;) {
-      const double tn = current_time();
-      if (tn > t_done) {
-        const double b = std::min(tn, t_out);
-        dissipated += damping_work(system, t_done, b, dense, dense_y.get());
-        t_done = b;
-      }
-      if (tn >= t_out) break;
-      if (steps() - steps_before >= options.max_steps) {
-        message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
-        fail("IDASolve", IDA_TOO_MUCH_WORK);
-      }
-      realtype t_step = tn;
+    ida.step = [&] {
+      realtype t_step = 0;
       solve(t_out, &t_step, IDA_ONE_STEP);
-    }
+    };
+    ida.dense = [&](double tq, N_Vector out) {
+      const int flag = IDAGetDky(mem.get(), tq, 0, out);
+      if (flag < 0) fail("IDAGetDky", flag);
+    };
+    ida.too_much_work = [&](double tn) {
+      message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
+      fail("IDASolve", IDA_TOO_MUCH_WORK);
+    };
+    sundials::step_with_dissipation(system, t_out, options.max_steps, ida, dense_y.get(), ledger);
     solve(t_out, t_reached, IDA_NORMAL);
   }
 
@@ -263,7 +251,7 @@ void IdaStepper::advance_to(double t_out, Eigen::VectorXd& u, Eigen::VectorXd& v
 
 double IdaStepper::time() const { return impl_->t; }
 
-double IdaStepper::dissipated() const { return impl_->dissipated; }
+double IdaStepper::dissipated() const { return impl_->ledger.dissipated; }
 
 StepperStatus IdaStepper::status() const { return impl_->status(); }
 

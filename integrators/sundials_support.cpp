@@ -109,6 +109,22 @@ double damping_work(MechanicalSystem& system, double a, double b,
   return half * sum;
 }
 
+void step_with_dissipation(MechanicalSystem& system, double t_out, long max_steps, const OneStepper& integrator,
+                           N_Vector y, DissipationLedger& ledger) {
+  const long steps_before = integrator.steps();
+  for (;;) {
+    const double tn = integrator.current_time();
+    if (tn > ledger.t_done) {
+      const double b = std::min(tn, t_out);
+      ledger.dissipated += damping_work(system, ledger.t_done, b, integrator.dense, y);
+      ledger.t_done = b;
+    }
+    if (tn >= t_out) return;
+    if (integrator.steps() - steps_before >= max_steps) integrator.too_much_work(tn);
+    integrator.step();
+  }
+}
+
 // ---- The timed KLU ----
 
 namespace {

@@ -144,6 +144,31 @@ std::string solve_failure(const char* function, int flag, const std::string& fla
 double damping_work(MechanicalSystem& system, double a, double b,
                     const std::function<void(double, N_Vector)>& dense, N_Vector y);
 
+/// What an adaptive integrator lends to step_with_dissipation.
+struct OneStepper {
+  std::function<double()> current_time;             // t_n, the end of the last step
+  std::function<long()> steps;                      // steps taken so far
+  std::function<void()> step;                       // one internal step towards t_out (ONE_STEP mode)
+  std::function<void(double, N_Vector)> dense;      // [u; v](t) within the last step
+  std::function<void(double)> too_much_work;        // throws the integrator's TOO_MUCH_WORK failure at t_n
+};
+
+/// The damping work integrated so far: up to t_done, which is the latest
+/// output time (or less after a failure).
+struct DissipationLedger {
+  double t_done = 0;
+  double dissipated = 0;
+};
+
+/// Steps one internal step at a time until t_n >= t_out, adding the damping
+/// work of each step's part in [t_done, t_out] (the rest of the last step is
+/// added by the next call), and fails like the integrator's normal mode
+/// after max_steps steps in this call. The caller then takes y(t_out) from
+/// its normal mode, which does not step again: the steps and outputs are
+/// those of the normal mode alone. y: work space of length 2n.
+void step_with_dissipation(MechanicalSystem& system, double t_out, long max_steps, const OneStepper& integrator,
+                           N_Vector y, DissipationLedger& ledger);
+
 // ---- Linear solves ----
 
 /// Phase times of a SUNDIALS linear solver, accumulated.

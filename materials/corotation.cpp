@@ -242,6 +242,14 @@ Eigen::Matrix<double, 3 * N, 3> stiffness_times_cross(const NodeMatrix<N>& K0, c
   return P;
 }
 
+/// U^T K0 U = U^T P = -sum_i [u_i]x P_i ([u_i]x^T = -[u_i]x), P = K0 U.
+template <int N>
+Eigen::Matrix3d cross_stiffness_cross(const NodeVector<N>& u, const Eigen::Matrix<double, 3 * N, 3>& P) {
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < N; ++i) B.noalias() -= cross_matrix(u.template segment<3>(3 * i)) * P.template middleRows<3>(3 * i);
+  return B;
+}
+
 /// The warped tangent R K0 R^T, block by block (no 3N x 3N block-diagonal R).
 template <int N>
 void warped(const NodeMatrix<N>& K0, const Eigen::Matrix3d& R, NodeMatrix<N>& K) {
@@ -337,14 +345,12 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   // -dw . tau is
   //   b(j, k) = 2 (r_k.g_k)(tau'.w_j) - 2 (tau'.r_k)(g_k.w_j) + tau'.(w_j x S w_k),
   // symmetrized below (only its quadratic form is determined).
-  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();   // U^T K0 U + A
-  Eigen::Matrix3d YZ = Eigen::Matrix3d::Zero();  // sum y_i z_i^T
+  Eigen::Matrix3d B = cross_stiffness_cross<N>(u, P);  // U^T K0 U, then + A
+  Eigen::Matrix3d YZ = Eigen::Matrix3d::Zero();         // sum y_i z_i^T
   Eigen::Vector3d Xc = Eigen::Vector3d::Zero();
   for (int k = 0; k < 4; ++k) Xc += 0.25 * X.template segment<3>(3 * k);
   for (int i = 0; i < N; ++i) {
-    const Eigen::Vector3d ui = u.template segment<3>(3 * i);
-    const Eigen::Vector3d zi = ui + (X.template segment<3>(3 * i) - Xc);
-    B.noalias() -= cross_matrix(ui) * P.template middleRows<3>(3 * i);  // [u_i]x^T = -[u_i]x
+    const Eigen::Vector3d zi = u.template segment<3>(3 * i) + (X.template segment<3>(3 * i) - Xc);
     YZ.noalias() += y.template segment<3>(3 * i) * zi.transpose();
   }
   B += 0.5 * (YZ + YZ.transpose());
@@ -393,9 +399,7 @@ CorotationInfo corotated_stiffness(const NodeMatrix<N>& K0, const NodeVector<N>&
   // J^T K0 J = R^ K0 R^T + R^ P W + W^T P^T R^T + W^T U^T K0 U W.
   const NodeVector<N> u = corotated_displacement<N>(rot.R, X, x);
   const Eigen::Matrix<double, 3 * N, 3> P = stiffness_times_cross<N>(K0, u);
-  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < N; ++i) B.noalias() -= cross_matrix(u.template segment<3>(3 * i)) * P.template middleRows<3>(3 * i);
-  add_rotation_terms<N>(rotate_rows<N, 3>(rot.R, P), B, rate.W, Kc);
+  add_rotation_terms<N>(rotate_rows<N, 3>(rot.R, P), cross_stiffness_cross<N>(u, P), rate.W, Kc);
   return info;
 }
 

@@ -795,6 +795,17 @@ NodeVector<N> random_state(std::mt19937& rng, const Element<N>& e, int kind) {
   }
 }
 
+/// check(element, kind) on `count` random P1 and P2 elements at each state
+/// kind in [first_kind, 4) (see random_state).
+template <class Check>
+void for_random_states(std::mt19937& rng, int count, int first_kind, Check&& check) {
+  for (int k = 0; k < count; ++k)
+    for (int kind = first_kind; kind < 4; ++kind) {
+      check(random_element<4>(rng), kind);
+      check(random_element<10>(rng), kind);
+    }
+}
+
 TEST(Corotation, ConsistentForceIsEnergyGradient) {
   // dE/dx by central differences of E (relative 1e-7) for p = 1, 2 at
   // deformed, rotated and inverted states; the paper force misses it for
@@ -814,11 +825,9 @@ TEST(Corotation, ConsistentForceIsEnergyGradient) {
     *worst = std::max(*worst, err);
     if (N == 10 && kind >= 2) paper10 = std::min(paper10, rel_diff(force<N>(e, x, paper_options()), g));
   };
-  for (int k = 0; k < 10; ++k)
-    for (int kind = 2; kind < 4; ++kind) {
-      check(random_element<4>(rng), kind, &worst4);
-      check(random_element<10>(rng), kind, &worst10);
-    }
+  for_random_states(rng, 10, 2, [&](auto e, int kind) {
+    check(e, kind, std::decay_t<decltype(e.X)>::RowsAtCompileTime == 12 ? &worst4 : &worst10);
+  });
   std::printf("|f - dE/dx_fd| / |dE/dx_fd| max: N=4 %.2e, N=10 %.2e; paper force N=10 min %.2e\n", worst4,
               worst10, paper10);
   EXPECT_GT(paper10, 1e-4);
@@ -860,11 +869,7 @@ TEST(Corotation, ConsistentHessianAgainstFiniteDifferencesAndSymmetric) {
       EXPECT_GT((Hp - H).norm(), 0.99 * neg.norm());
     }
   };
-  for (int k = 0; k < 6; ++k)
-    for (int kind = 0; kind < 4; ++kind) {
-      check(random_element<4>(rng), kind);
-      check(random_element<10>(rng), kind);
-    }
+  for_random_states(rng, 6, 0, check);
   std::printf("|H - H_fd| / |H_fd| max %.2e, |H - H^T| / |H| max %.2e\n", worst, worst_sym);
 }
 
@@ -892,11 +897,7 @@ TEST(Corotation, InternalForcesCarryNoNetForceNorTorque) {
     worst = std::max({worst, F, L});
     if (N == 10) paper = std::min(paper, net(force<N>(e, x, paper_options())).second);
   };
-  for (int k = 0; k < 10; ++k)
-    for (int kind = 2; kind < 4; ++kind) {
-      check(random_element<4>(rng), kind);
-      check(random_element<10>(rng), kind);
-    }
+  for_random_states(rng, 10, 2, check);
   std::printf("net force / torque of the consistent force: max %.2e relative; paper force N=10 torque min %.2e\n",
               worst, paper);
   EXPECT_GT(paper, 1e-5);
@@ -932,11 +933,7 @@ TEST(Corotation, CorotatedStiffnessIsGaussNewtonAndKillsRigidVelocities) {
     for (int i = 0; i < N; ++i) v.template segment<3>(3 * i) = t + w.cross(x.template segment<3>(3 * i));
     EXPECT_LT((Kc * v).norm(), 1e-12 * Kc.norm() * v.norm());
   };
-  for (int k = 0; k < 4; ++k)
-    for (int kind = 0; kind < 4; ++kind) {
-      check(random_element<4>(rng), kind);
-      check(random_element<10>(rng), kind);
-    }
+  for_random_states(rng, 4, 0, check);
 }
 
 }  // namespace

@@ -164,13 +164,33 @@ TEST(Sundials, ArkodeJacobianAndNewtonMatrixMatchCentralDifferencesOfTheRhs) {
 }
 
 /// The bar of test_implicit_euler: 1 x 0.2 x 0.2, P2, 4 x 1 x 1 cells,
-/// clamped at x = 0, E = 1e6 (static sag about 0.4 L: large rotations).
+/// clamped at x = 0, E = 1e6 (static sag about 0.4 L: large rotations),
+/// optionally with mass and corotated stiffness damping.
 struct FallingBar {
+  explicit FallingBar(double damping_mass = 0, double damping_stiffness = 0)
+      : system(model, corotational_exact(damping_mass, damping_stiffness), gravity(model)) {}
   Model model = make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2,
                            material(MaterialSpec::Model::corotational, 1e6), {wall()});
-  MechanicalSystem system{model, corotational_exact(), gravity(model)};
+  MechanicalSystem system;
   Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_free());
+  /// kinetic + elastic - f_ext . u + dissipated: constant along the exact motion.
+  double balance(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double dissipated) {
+    return system.kinetic_energy(v) + system.elastic_energy(u) - system.external_force().dot(u) + dissipated;
+  }
 };
+
+/// The message of the failure of stepper.advance_to(0.1), or "" (and a test
+/// failure) when it does not fail.
+std::string failure_to_reach(Stepper& stepper) {
+  Eigen::VectorXd u, v;
+  try {
+    stepper.advance_to(0.1, u, v);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an exception";
+  return "";
+}
 
 TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
   FallingBar bar;
@@ -179,18 +199,12 @@ TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
   o.max_step = 1e-6;
   o.max_steps = 20;
   IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
-  Eigen::VectorXd u, v;
-  try {
-    ida.advance_to(0.1, u, v);
-    FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    std::printf("%s\n", what.c_str());
-    EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
-    EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
-    EXPECT_NE(what.find("Newton iterations"), std::string::npos) << what;
-    EXPECT_NE(what.find("error-test failures"), std::string::npos) << what;
-  }
+  const std::string what = failure_to_reach(ida);
+  std::printf("%s\n", what.c_str());
+  EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
+  EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
+  EXPECT_NE(what.find("Newton iterations"), std::string::npos) << what;
+  EXPECT_NE(what.find("error-test failures"), std::string::npos) << what;
 }
 
 TEST(Sundials, AbsurdTolerancesEndInAnErrorNamingTheFunction) {
@@ -386,23 +400,12 @@ TEST(Sundials, JacobianEveryStepRebuildsTheNewtonMatrixAtEveryStep) {
   EXPECT_GE(ae.jacobian_evaluations, ae.steps);
 }
 
-/// The damped falling bar: mass and corotated stiffness damping.
-struct DampedFallingBar {
-  Model model = make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2,
-                           material(MaterialSpec::Model::corotational, 1e6), {wall()});
-  MechanicalSystem system{model, corotational_exact(2.0, 0.002), gravity(model)};
-  Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_free());
-  /// kinetic + elastic - f_ext . u + dissipated: constant along the exact motion.
-  double balance(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double dissipated) {
-    return system.kinetic_energy(v) + system.elastic_energy(u) - system.external_force().dot(u) + dissipated;
-  }
-};
 
 TEST(Sundials, DissipatedEnergyClosesTheEnergyBalanceOfDampedSteppers) {
   // The damping work is integrated over every internal step (Gauss on the
   // dense output), so the balance holds to the integration tolerance at any
   // output time, however the output times cut the steps.
-  DampedFallingBar bar;
+  FallingBar bar(2.0, 0.002);
   auto klu = make_klu_solver();
   IntegratorSpec spec;
   spec.rtol = 1e-6;
@@ -442,34 +445,22 @@ TEST(Sundials, DissipatedEnergyClosesTheEnergyBalanceOfDampedSteppers) {
 TEST(Sundials, DampedSteppingKeepsTheStepLimitAndItsMessage) {
   // With damping IDA and ARKODE step one internal step at a time: the step
   // limit per advance_to and its message stay those of the normal mode.
-  DampedFallingBar bar;
+  FallingBar bar(2.0, 0.002);
   auto klu = make_klu_solver();
   IdaOptions o;
   o.max_step = 1e-6;
   o.max_steps = 20;
   IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
-  Eigen::VectorXd u, v;
-  try {
-    ida.advance_to(0.1, u, v);
-    FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
-    EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
-  }
+  std::string what = failure_to_reach(ida);
+  EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
+  EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
   ArkodeOptions a;
   a.max_step = 1e-6;
   a.max_steps = 20;
   ArkodeStepper ark(bar.system, a, bar.zero, bar.zero);
-  try {
-    ark.advance_to(0.1, u, v);
-    FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("ARKStepEvolve failed with flag -1 (ARK_TOO_MUCH_WORK) at t = "), std::string::npos)
-        << what;
-    EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
-  }
+  what = failure_to_reach(ark);
+  EXPECT_NE(what.find("ARKStepEvolve failed with flag -1 (ARK_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
+  EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
 }
 
 }  // namespace

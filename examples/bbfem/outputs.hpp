@@ -3,6 +3,7 @@
 // temporary name and renamed.
 #pragma once
 
+#include "mechanical_system.hpp"
 #include "scene_setup.hpp"
 
 #include <nlohmann/json.hpp>
@@ -21,11 +22,6 @@ struct EnergyRow {
   double total() const { return kinetic + elastic + gravity - external_work + dissipated; }
 };
 
-/// One row of momentum.csv: linear momentum and angular momentum about the origin.
-struct MomentumRow {
-  Eigen::Vector3d linear = Eigen::Vector3d::Zero(), angular = Eigen::Vector3d::Zero();
-};
-
 class OutputFolder {
  public:
   /// Creates the folder (and frames/ when frames are asked for).
@@ -35,7 +31,7 @@ class OutputFolder {
   /// when the scene asks for VTU output. u and v hold 3 entries per control
   /// point.
   void record(double t, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full,
-              const EnergyRow& energy, const MomentumRow& momentum);
+              const EnergyRow& energy, const MechanicalSystem::Momentum& momentum);
 
   /// Writes probes.csv, energy.csv, momentum.csv and series.pvd as recorded
   /// so far, so a long run can be looked at while it goes on.

@@ -77,11 +77,6 @@ EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, c
   return e;
 }
 
-MomentumRow momenta(const MechanicalSystem& system, const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free) {
-  const MechanicalSystem::Momentum m = system.momentum(u_free, v_free);
-  return {m.linear, m.angular};
-}
-
 }  // namespace
 
 void run_dynamic(const Problem& problem, const std::string& out_dir) {
@@ -107,7 +102,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   auto record = [&](double t) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
     const EnergyRow energy = energies(t, problem, system, *stepper, u, v, u_full);
-    out.record(t, u_full, v_full, energy, momenta(system, u, v));
+    out.record(t, u_full, v_full, energy, system.momentum(u, v));
     const StepperStatus st = stepper->status();
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);

@@ -25,7 +25,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   energy.elastic = 0.5 * r.u.dot(f);
   if (problem.gravity_force.size()) energy.gravity = 0.0 - problem.gravity_force.dot(u);
   if (problem.traction_force.size()) energy.external_work = problem.traction_force.dot(u);
-  out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MomentumRow{});
+  out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MechanicalSystem::Momentum{});
   out.flush();
 
   nlohmann::json counters = zero_counters();
