@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(BBFEM_WITH_CGAL "Build surface meshing with CGAL Mesh_3 (slow to compile)" ON)
+option(BUILD_SHARED_LIBS "Build shared, versioned libraries (SOVERSION 0) instead of static ones" OFF)
 
 set(BBFEM_TOP_LEVEL OFF)
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
@@ -26,6 +27,20 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(KLU REQUIRED)
+
+# Headers are included as <bbfem/<topic>/x.hpp> in the tree as after install:
+# a link farm in the build tree maps bbfem/<topic> onto the source folders.
+include(GNUInstallDirs)
+set(BBFEM_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${BBFEM_INCLUDE_DIR}/bbfem)
+set(BBFEM_LIB_TOPICS bb mesh fem linalg io util scene meshing)
+foreach(topic ${BBFEM_LIB_TOPICS})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/lib/${topic} ${BBFEM_INCLUDE_DIR}/bbfem/${topic} SYMBOLIC)
+endforeach()
+foreach(module materials integrators)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${module} ${BBFEM_INCLUDE_DIR}/bbfem/${module} SYMBOLIC)
+endforeach()
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/lib/bbfem.hpp ${BBFEM_INCLUDE_DIR}/bbfem/bbfem.hpp SYMBOLIC)
 
 add_subdirectory(materials)
 add_subdirectory(lib)
@@ -50,18 +65,6 @@ if(BBFEM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
-install(TARGETS bbfem bbfem_materials bbfem_integrators EXPORT bbfemTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY lib/ materials/ integrators/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bbfem FILES_MATCHING PATTERN "*.hpp")
-install(EXPORT bbfemTargets NAMESPACE bbfem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bbfem)
-configure_package_config_file(cmake/bbfemConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/bbfemConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bbfem)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/bbfemConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
-install(FILES ${PROJECT_BINARY_DIR}/bbfemConfig.cmake ${PROJECT_BINARY_DIR}/bbfemConfigVersion.cmake
-  cmake/FindKLU.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bbfem)
+# Install and export per component (core, integrators, meshing, scene):
+# see cmake/bbfemPackage.cmake.
+include(bbfemPackage)

@@ -10,12 +10,12 @@
 // KLU benchmarks take the argument pair (tets, ordering) with ordering 0 = AMD
 // and 1 = COLAMD (also shown as the label). Models and matrices are built
 // once per mesh, outside every timed region, and shared between benchmarks.
-#include "element.hpp"
-#include "linear_solver.hpp"
-#include "model.hpp"
-#include "scene.hpp"
-#include "sparse_matrix.hpp"
-#include "tet_mesh.hpp"
+#include <bbfem/fem/element.hpp>
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/fem/model.hpp>
+#include <bbfem/scene/scene.hpp>
+#include <bbfem/linalg/sparse_matrix.hpp>
+#include <bbfem/mesh/tet_mesh.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -7,8 +7,8 @@
 //
 // Arguments: (degree, force: 0 consistent / 1 paper, tangent: -1 none,
 // 0 warped, 1 exact, 2 projected).
-#include "corotation.hpp"
-#include "element.hpp"
+#include <bbfem/materials/corotation.hpp>
+#include <bbfem/fem/element.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -9,7 +9,7 @@
 // reports as a crash and the corpus test as a failure.
 #pragma once
 
-#include "mesh_io.hpp"
+#include <bbfem/mesh/mesh_io.hpp>
 
 #include <cstddef>
 #include <cstdint>

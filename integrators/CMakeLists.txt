@@ -5,14 +5,11 @@
 # targets still name SUNDIALS:: targets (as link-only dependencies), so the
 # package config must find_dependency(SUNDIALS).
 find_package(SUNDIALS 6.4 REQUIRED)
-file(GLOB BBFEM_INTEGRATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB BBFEM_INTEGRATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/details/*.cpp)
 add_library(bbfem_integrators ${BBFEM_INTEGRATOR_SOURCES})
 add_library(bbfem::integrators ALIAS bbfem_integrators)
 set_target_properties(bbfem_integrators PROPERTIES EXPORT_NAME integrators POSITION_INDEPENDENT_CODE ON)
-target_include_directories(bbfem_integrators PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/bbfem>)
-target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem PRIVATE
+target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem nlohmann_json::nlohmann_json PRIVATE
   SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse
   SUNDIALS::sunlinsolklu SUNDIALS::sunnonlinsolnewton)
 target_compile_options(bbfem_integrators PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

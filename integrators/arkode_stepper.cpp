@@ -1,6 +1,6 @@
-#include "arkode_stepper.hpp"
+#include <bbfem/integrators/arkode_stepper.hpp>
 
-#include "sundials_support.hpp"
+#include <bbfem/integrators/details/sundials_support.hpp>
 
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_butcher_dirk.h>

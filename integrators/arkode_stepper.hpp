@@ -36,10 +36,10 @@
 // without a step, so steps and outputs are those of ARK_NORMAL.
 #pragma once
 
-#include "linear_solver.hpp"
-#include "mechanical_system.hpp"
-#include "scene.hpp"
-#include "stepper.hpp"
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/scene/scene.hpp>
+#include <bbfem/integrators/stepper.hpp>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
-#include "ida_stepper.hpp"
+#include <bbfem/integrators/ida_stepper.hpp>
 
-#include "sundials_support.hpp"
+#include <bbfem/integrators/details/sundials_support.hpp>
 
 #include <ida/ida.h>
 #include <ida/ida_ls.h>

@@ -1,6 +1,6 @@
-#include "implicit_euler.hpp"
+#include <bbfem/integrators/implicit_euler.hpp>
 
-#include "timer.hpp"
+#include <bbfem/util/timer.hpp>
 
 #include <cmath>
 #include <sstream>

@@ -12,8 +12,8 @@
 // search on ||g||.
 #pragma once
 
-#include "linear_solver.hpp"
-#include "mechanical_system.hpp"
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/fem/mechanical_system.hpp>
 
 #include <Eigen/Core>
 

@@ -1,8 +1,8 @@
-#include "stepper.hpp"
+#include <bbfem/integrators/stepper.hpp>
 
-#include "arkode_stepper.hpp"
-#include "ida_stepper.hpp"
-#include "implicit_euler.hpp"
+#include <bbfem/integrators/arkode_stepper.hpp>
+#include <bbfem/integrators/ida_stepper.hpp>
+#include <bbfem/integrators/implicit_euler.hpp>
 
 #include <stdexcept>
 

@@ -2,9 +2,9 @@
 // advance the state to the next output time, report counters.
 #pragma once
 
-#include "linear_solver.hpp"
-#include "mechanical_system.hpp"
-#include "scene.hpp"
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/scene/scene.hpp>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>

@@ -1,30 +1,38 @@
-# The core library. Every source of this folder belongs to it; the glob keeps
-# the list in one place (CONFIGURE_DEPENDS re-globs when files are added).
-file(GLOB BBFEM_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(bbfem ${BBFEM_LIB_SOURCES})
+# The C++ library, one folder per concern. Headers are included from the
+# package root, `<bbfem/<topic>/x.hpp>`, in the tree (through the link farm
+# ${BBFEM_INCLUDE_DIR}/bbfem, made by the top-level CMakeLists.txt) and after
+# install; `details/` folders hold internals that are not installed.
+#
+#   bbfem          the core: bb/ mesh/ fem/ linalg/ io/ util/ (Eigen, KLU)
+#   bbfem_scene    scene/: the JSON scene file onto plain C++ values
+#   bbfem_meshing  meshing/: surface meshes to tet meshes (CGAL Mesh_3 when
+#                  BBFEM_WITH_CGAL, else a clear error at run time)
+set(BBFEM_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+add_library(bbfem)
 add_library(bbfem::bbfem ALIAS bbfem)
 target_include_directories(bbfem PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/bbfem>)
-target_link_libraries(bbfem PUBLIC bbfem::materials Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE KLU::KLU)
-target_compile_options(bbfem PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+  $<BUILD_INTERFACE:${BBFEM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(bbfem PUBLIC bbfem::materials Eigen3::Eigen PRIVATE KLU::KLU)
+target_compile_options(bbfem PRIVATE ${BBFEM_WARNINGS})
 set_target_properties(bbfem PROPERTIES POSITION_INDEPENDENT_CODE ON)
+foreach(topic bb mesh fem linalg io util)
+  add_subdirectory(${topic})
+endforeach()
 
-# Surface meshing with CGAL Mesh_3: one translation unit (lib/cgal/, outside
-# the glob above), the only one that sees CGAL. It is an object library of its
-# own so that CGAL's compile flags (-frounding-math, ...) stay out of the other
-# sources; its objects go into bbfem, which links CGAL's libraries (GMP, MPFR)
-# without their usage requirements. It takes about a minute and a few GB to
-# compile, so it is built at -O2 rather than -O3.
-if(BBFEM_WITH_CGAL)
-  find_package(CGAL REQUIRED)
-  add_library(bbfem_cgal OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/cgal/mesh_3.cpp)
-  target_include_directories(bbfem_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(bbfem_cgal PRIVATE CGAL::CGAL Eigen3::Eigen)
-  target_compile_options(bbfem_cgal PRIVATE
-    $<$<AND:$<CXX_COMPILER_ID:GNU,Clang>,$<CONFIG:Release,RelWithDebInfo>>:-O2>)
-  set_target_properties(bbfem_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  target_sources(bbfem PRIVATE $<TARGET_OBJECTS:bbfem_cgal>)
-  target_link_libraries(bbfem PRIVATE $<LINK_ONLY:CGAL::CGAL>)
-  target_compile_definitions(bbfem PRIVATE BBFEM_HAVE_CGAL)
-endif()
+add_library(bbfem_scene)
+add_library(bbfem::scene ALIAS bbfem_scene)
+set_target_properties(bbfem_scene PROPERTIES EXPORT_NAME scene POSITION_INDEPENDENT_CODE ON)
+# nlohmann_json is header-only and used by scene.cpp alone: linked for the
+# build only, so the exported (static) bbfem::scene does not name it and
+# find_package(bbfem COMPONENTS scene) does not need it.
+target_link_libraries(bbfem_scene PUBLIC bbfem::bbfem PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_compile_options(bbfem_scene PRIVATE ${BBFEM_WARNINGS})
+add_subdirectory(scene)
+
+add_library(bbfem_meshing)
+add_library(bbfem::meshing ALIAS bbfem_meshing)
+set_target_properties(bbfem_meshing PROPERTIES EXPORT_NAME meshing POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(bbfem_meshing PUBLIC bbfem::bbfem)
+target_compile_options(bbfem_meshing PRIVATE ${BBFEM_WARNINGS})
+add_subdirectory(meshing)

@@ -57,7 +57,7 @@
 // rotated and inverted states; symmetry; zero net force and torque; rigid
 // invariance; the paper force's mismatch is the torque term.
 
-#include "corotation.hpp"
+#include <bbfem/materials/corotation.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
@@ -154,13 +154,6 @@ Rotation rotation_of(const Eigen::Matrix3d& F, double threshold) {
 }
 
 namespace {
-
-template <int N>
-Eigen::Matrix<double, 3, 4> corners_of(const NodeVector<N>& x) {
-  Eigen::Matrix<double, 3, 4> c;
-  for (int k = 0; k < 4; ++k) c.col(k) = x.template segment<3>(3 * k);
-  return c;
-}
 
 /// u = R^T x - X node by node, measured from the corner centroids:
 ///   u_i = R^T (x_i - xc) - (X_i - Xc).
@@ -278,7 +271,7 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
                                   const Eigen::Matrix<double, 4, 3>& grad_lambda,
                                   const CorotationOptions& options, NodeVector<N>& f,
                                   NodeMatrix<N>* K) {
-  const Eigen::Matrix3d F = corner_deformation_gradient(corners_of<N>(x), grad_lambda);
+  const Eigen::Matrix3d F = corner_deformation_gradient(corner_positions<N>(x), grad_lambda);
   CorotationInfo info;
   info.det_F = F.determinant();
   const Rotation rot = rotation_of(F, options.inversion_threshold);
@@ -384,7 +377,7 @@ CorotationInfo corotated_stiffness(const NodeMatrix<N>& K0, const NodeVector<N>&
                                    const NodeVector<N>& x,
                                    const Eigen::Matrix<double, 4, 3>& grad_lambda,
                                    const CorotationOptions& options, NodeMatrix<N>& Kc) {
-  const Eigen::Matrix3d F = corner_deformation_gradient(corners_of<N>(x), grad_lambda);
+  const Eigen::Matrix3d F = corner_deformation_gradient(corner_positions<N>(x), grad_lambda);
   CorotationInfo info;
   info.det_F = F.determinant();
   const Rotation rot = rotation_of(F, options.inversion_threshold);
@@ -408,7 +401,7 @@ double corotational_energy(const NodeMatrix<N>& K0, const NodeVector<N>& X,
                            const NodeVector<N>& x,
                            const Eigen::Matrix<double, 4, 3>& grad_lambda,
                            double inversion_threshold) {
-  const Eigen::Matrix3d F = corner_deformation_gradient(corners_of<N>(x), grad_lambda);
+  const Eigen::Matrix3d F = corner_deformation_gradient(corner_positions<N>(x), grad_lambda);
   const Rotation rot = rotation_of(F, inversion_threshold);
   const NodeVector<N> u = corotated_displacement<N>(rot.R, X, x);
   return 0.5 * u.dot(K0 * u);

@@ -27,6 +27,13 @@ using NodeVector = Eigen::Matrix<double, 3 * N, 1>;
 template <int N>
 using NodeMatrix = Eigen::Matrix<double, 3 * N, 3 * N>;
 
+/// The 4 corner control points (the first 4 nodes) of an element's
+/// positions, as columns.
+template <int N>
+Eigen::Matrix<double, 3, 4> corner_positions(const NodeVector<N>& x) {
+  return Eigen::Map<const Eigen::Matrix<double, 3, 4>>(x.data());
+}
+
 /// F of the linear part of the deformation: F = sum_c x_c (x) grad(lambda_c)
 /// over the 4 corners (x: current corner positions as columns; grad_lambda
 /// rows are the REST barycentric gradients).

@@ -3,7 +3,7 @@
 // its tangent (3x3 node blocks). Materials never see global indices.
 #pragma once
 
-#include "corotation.hpp"
+#include <bbfem/materials/corotation.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -53,7 +53,7 @@ class LinearMaterial final : public Material<N> {
     f.noalias() = rest.K0 * (x - rest.X);
     if (K) *K = rest.K0;
     MaterialEvaluation e;
-    e.det_F = corner_deformation_gradient(corners(x), rest.grad_lambda).determinant();
+    e.det_F = corner_deformation_gradient(corner_positions<N>(x), rest.grad_lambda).determinant();
     return e;
   }
   double energy(const ElementRest<N>& rest, const NodeVector<N>& x) const override {
@@ -66,10 +66,6 @@ class LinearMaterial final : public Material<N> {
     return {};
   }
   bool rotates() const override { return false; }
-
-  static Eigen::Matrix<double, 3, 4> corners(const NodeVector<N>& x) {
-    return Eigen::Map<const Eigen::Matrix<double, 3, 4>>(x.data());
-  }
 };
 
 /// Corotational linear elasticity with inversion recovery (corotation.hpp).

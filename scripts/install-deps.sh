@@ -3,7 +3,8 @@
 # libcgal-demo only brings the sample surfaces (elephant, bunny, ...) that the
 # surface-meshing tests and the elephant example extract at test time; clang
 # and libclang-rt-14-dev build the sanitized fuzz targets that replay their
-# corpora in the test suite.
+# corpora in the test suite; doxygen builds the API documentation
+# (`doxygen Doxyfile`) and its warnings-free test.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
@@ -11,5 +12,5 @@ apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libeigen3-dev libsuitesparse-dev libsundials-dev libcgal-dev libgmp-dev libmpfr-dev \
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
-  libcgal-demo clang libclang-rt-14-dev >/dev/null
+  libcgal-demo clang libclang-rt-14-dev doxygen >/dev/null
 echo "bbfem: dependencies installed"

@@ -4,7 +4,7 @@ file(GLOB BBFEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_
 foreach(src ${BBFEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE bbfem::integrators GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE bbfem::integrators bbfem::scene bbfem::meshing GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     BBFEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     BBFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -25,3 +25,4 @@ if(BBFEM_CLANGXX)
 else()
   message(WARNING "clang++ not found: the sanitized fuzz-corpus replay test is not registered")
 endif()
+

@@ -1,7 +1,7 @@
 // Meshes shared by several tests.
 #pragma once
 
-#include "tet_mesh.hpp"
+#include <bbfem/mesh/tet_mesh.hpp>
 
 #include <algorithm>
 #include <array>

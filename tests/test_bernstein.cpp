@@ -1,7 +1,7 @@
 // Tests of the Bernstein–Bézier algebra (lib/bernstein.hpp) against
 // independent computations: direct monomial formulas, finite differences and
 // a tetrahedral quadrature rule (tests/quadrature.hpp) on random tets.
-#include "bernstein.hpp"
+#include <bbfem/bb/bernstein.hpp>
 
 #include "quadrature.hpp"
 

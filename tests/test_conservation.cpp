@@ -24,8 +24,9 @@
 // E = 1e3, which is the same motion 10 times slower (t scales as
 // sqrt(rho / E) when no other force sets a time), so 2 s of it is the first
 // 0.2 s of the stiffer bar.
-#include "stepper.hpp"
-#include "timer.hpp"
+#include "model_fixtures.hpp"
+#include <bbfem/integrators/stepper.hpp>
+#include <bbfem/util/timer.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -66,13 +67,17 @@ struct FreeBar {
   }
 };
 
-MechanicalOptions corotational(CorotationForce force, double damping_stiffness = 0) {
-  MechanicalOptions o;
-  o.model = MaterialSpec::Model::corotational;
-  o.corotation.force = force;
-  o.corotation.tangent = CorotationTangent::exact;
+struct Material {
+  CorotationForce force;
+  MechanicalOptions options;
+};
+
+Material corotational(CorotationForce force, double damping_stiffness = 0) {
+  Material m{force, {}};
+  MechanicalOptions& o = m.options;
+  o.tangent = CorotationTangent::exact;
   o.damping_stiffness = damping_stiffness;
-  return o;
+  return m;
 }
 
 IntegratorSpec integrator(IntegratorSpec::Method method, double rtol) {
@@ -103,10 +108,11 @@ struct Drift {
   double seconds = 0;
 };
 
-Drift run(const FreeBar& bar, const MechanicalOptions& options, const IntegratorSpec& spec,
+Drift run(const FreeBar& bar, const Material& material, const IntegratorSpec& spec,
           const Eigen::VectorXd& u0, const Eigen::VectorXd& v0, double end) {
   Timer timer;
-  MechanicalSystem system(bar.model, options, Eigen::VectorXd::Zero(bar.model.num_free()));
+  MechanicalSystem system(testing::with_material(bar.model, MaterialSpec::Model::corotational, material.force),
+                          material.options, Eigen::VectorXd::Zero(bar.model.num_free()));
   auto klu = make_klu_solver();
   auto stepper = make_stepper(spec, system, *klu, u0, v0);
   const auto energy = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
@@ -167,7 +173,8 @@ struct InvertedStart {
 /// amplitudes fall as 1 / omega^2; an arbitrary quadratic field of the same
 /// size excites the top of the spectrum and costs IDA ~5 times the steps.
 Eigen::VectorXd smooth_bend(const FreeBar& bar, double size) {
-  MechanicalSystem system(bar.model, MechanicalOptions{}, Eigen::VectorXd::Zero(bar.model.num_free()));
+  MechanicalSystem system(testing::with_material(bar.model, MaterialSpec::Model::linear), MechanicalOptions{},
+                          Eigen::VectorXd::Zero(bar.model.num_free()));
   Eigen::MatrixXd rigid(system.size(), 6), M_rigid(system.size(), 6);
   for (int a = 0; a < 3; ++a) {
     rigid.col(a) = bar.field([&](const Vec3&) -> Vec3 { return Vec3::Unit(a); });
@@ -286,7 +293,7 @@ TEST(Conservation, PaperForceGainsEnergyFromTheInvertedStart) {
 TEST(Conservation, StiffnessDampingKeepsSpinAndAngularMomentumAndDampsVibration) {
   const FreeBar bar(1e5);
   const SpinningStart spin(bar);
-  const MechanicalOptions damped = corotational(CorotationForce::consistent, 0.01);
+  const Material damped = corotational(CorotationForce::consistent, 0.01);
   for (auto method : {kIda, kArkode}) {
     const Drift s = run(bar, damped, integrator(method, 1e-6), spin.u0, spin.v0, 1.0);
     print("damped spinning, " + name(method, 1e-6), s);

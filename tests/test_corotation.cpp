@@ -12,7 +12,7 @@
 // rest control points are the corners and the edge midpoints. The strain of
 // a P2 field is linear, so the integrand is quadratic and the 4-point rule
 // with a = (5 + 3 sqrt 5)/20, b = (5 - sqrt 5)/20 is exact.
-#include "corotation.hpp"
+#include <bbfem/materials/corotation.hpp>
 
 #include <gtest/gtest.h>
 

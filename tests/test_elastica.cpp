@@ -20,11 +20,12 @@
 // and axial strain, each a few 1e-4 of the tip displacement), clamped at x = 0, the
 // tip force a uniform traction on the end face. Static equilibrium
 // f(u) = lambda f_ext by Newton with load stepping, written here.
-#include "boundary.hpp"
-#include "mechanical_system.hpp"
-#include "probe.hpp"
-#include "static_solver.hpp"
-#include "timer.hpp"
+#include "model_fixtures.hpp"
+#include <bbfem/fem/boundary.hpp>
+#include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/fem/probe.hpp>
+#include <bbfem/fem/static_solver.hpp>
+#include <bbfem/util/timer.hpp>
 
 #include <gtest/gtest.h>
 
@@ -192,10 +193,9 @@ struct Case {
 std::vector<Case> deflect(const Beam& beam, CorotationForce force, const std::vector<double>& ks, double dk,
                           int max_iterations) {
   MechanicalOptions o;
-  o.model = MaterialSpec::Model::corotational;
-  o.corotation.force = force;
-  o.corotation.tangent = CorotationTangent::exact;
-  MechanicalSystem system(beam.model, o, Eigen::VectorXd::Zero(beam.model.num_free()));
+  o.tangent = CorotationTangent::exact;
+  MechanicalSystem system(testing::with_material(beam.model, MaterialSpec::Model::corotational, force), o,
+                          Eigen::VectorXd::Zero(beam.model.num_free()));
   Eigen::VectorXd u = Eigen::VectorXd::Zero(system.size());
   std::vector<Case> cases;
   double k_done = 0;

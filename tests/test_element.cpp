@@ -2,7 +2,7 @@
 // implementations inside the test: quadrature of the Voigt B^T D B form,
 // a Lagrange P2 element with the BB-to-Lagrange change of basis, and
 // structural properties (symmetry, rigid modes, invariances).
-#include "element.hpp"
+#include <bbfem/fem/element.hpp>
 
 #include "quadrature.hpp"
 

@@ -1,7 +1,8 @@
 // Fixed-step implicit Euler on corotational P2 meshes: the linearized scheme
 // against its formula and the first full-Newton iteration, Newton's
 // convergence rate, energy decay, inversion recovery, and a spinning bar.
-#include "implicit_euler.hpp"
+#include "model_fixtures.hpp"
+#include <bbfem/integrators/implicit_euler.hpp>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -20,11 +21,9 @@ MaterialSpec rubber() {
   return m;
 }
 
-MechanicalOptions corotational(bool exact, double threshold = 0.0, double damping = 0.0) {
+MechanicalOptions corotational(bool exact, double damping = 0.0) {
   MechanicalOptions o;
-  o.model = MaterialSpec::Model::corotational;
-  o.corotation.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
-  o.corotation.inversion_threshold = threshold;
+  o.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
   o.damping_mass = damping;
   return o;
 }
@@ -137,7 +136,8 @@ class InversionRecovery : public ::testing::TestWithParam<double> {};
 TEST_P(InversionRecovery, DampedCubeReturnsToItsRestShape) {
   const double z_scale = GetParam();
   const Model m = make_model(box_mesh(Vec3(1, 1, 1), {2, 2, 2}), 2, rubber(), {});
-  MechanicalSystem s(m, corotational(false, 0.1, 4.0), Eigen::VectorXd::Zero(m.num_free()));
+  MechanicalSystem s(testing::with_material(m, MaterialSpec::Model::corotational, CorotationForce::consistent, 0.1),
+                     corotational(false, 4.0), Eigen::VectorXd::Zero(m.num_free()));
   // initial.scale = [1, 1, z_scale] about the centroid (0.5, 0.5, 0.5)
   Eigen::VectorXd u_full(3 * m.space.num_control_points());
   for (int k = 0; k < m.space.num_control_points(); ++k) {

@@ -2,9 +2,9 @@
 // solution posed through the same MechanicalSystem (one free vibration mode
 // of a small linear mesh), and the first bending frequency of a cantilever
 // released under gravity against Euler-Bernoulli theory, with IDA and ARKODE.
-#include "arkode_stepper.hpp"
-#include "ida_stepper.hpp"
-#include "implicit_euler.hpp"
+#include <bbfem/integrators/arkode_stepper.hpp>
+#include <bbfem/integrators/ida_stepper.hpp>
+#include <bbfem/integrators/implicit_euler.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>

@@ -1,7 +1,8 @@
 // The assembled corotational system: no ghost forces under rigid motion,
 // tangents against finite differences of the global force, and the
 // effective matrix of the integrators.
-#include "mechanical_system.hpp"
+#include "model_fixtures.hpp"
+#include <bbfem/fem/mechanical_system.hpp>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -20,12 +21,13 @@ MaterialSpec material(MaterialSpec::Model model) {
   return m;
 }
 
-MechanicalOptions options(MaterialSpec::Model model, bool exact = false) {
+MechanicalOptions options(bool exact = false) {
   MechanicalOptions o;
-  o.model = model;
-  o.corotation.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
+  o.tangent = exact ? bbfem::CorotationTangent::exact : bbfem::CorotationTangent::warped;
   return o;
 }
+
+using testing::with_material;
 
 /// u over the free DOFs that moves every control point by x -> Q x + t.
 Eigen::VectorXd rigid_motion(const Model& m, const Eigen::Matrix3d& Q, const Vec3& t) {
@@ -43,8 +45,8 @@ TEST_P(RigidMotion, CorotationalHasNoGhostForcesLinearDoes) {
   const int degree = GetParam();
   const Model m = make_model(box_mesh(Vec3(1, 0.4, 0.3), {3, 2, 2}), degree, material(MaterialSpec::Model::linear), {});
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_free());
-  MechanicalSystem corot(m, options(MaterialSpec::Model::corotational), zero);
-  MechanicalSystem linear(m, options(MaterialSpec::Model::linear), zero);
+  MechanicalSystem corot(with_material(m, MaterialSpec::Model::corotational), options(), zero);
+  MechanicalSystem linear(m, options(), zero);
   std::mt19937 rng(7);
   std::vector<Eigen::Matrix3d> rotations = {
       Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()).toRotationMatrix(),
@@ -84,7 +86,7 @@ TEST_P(RigidMotion, TangentsAgainstFiniteDifferencesOfTheGlobalForce) {
   }
   const Eigen::VectorXd u = restrict_to_free(m, u_full);
   for (bool exact : {false, true}) {
-    MechanicalSystem s(m, options(MaterialSpec::Model::corotational, exact), Eigen::VectorXd::Zero(m.num_free()));
+    MechanicalSystem s(with_material(m, MaterialSpec::Model::corotational), options(exact), Eigen::VectorXd::Zero(m.num_free()));
     Eigen::VectorXd f, fp, fm;
     CscMatrix K;
     s.internal_force_and_tangent(u, f, K);
@@ -112,10 +114,10 @@ TEST(MechanicalSystem, EffectiveMatrixAndRayleighDamping) {
   FixedSpec wall;
   wall.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
   const Model m = make_model(box_mesh(Vec3(1, 0.3, 0.3), {2, 1, 1}), 2, material(MaterialSpec::Model::linear), {wall});
-  MechanicalOptions o = options(MaterialSpec::Model::corotational);
+  MechanicalOptions o = options();
   o.damping_mass = 0.7;
   o.damping_stiffness = 0.01;
-  MechanicalSystem s(m, o, Eigen::VectorXd::Zero(m.num_free()));
+  MechanicalSystem s(with_material(m, MaterialSpec::Model::corotational), o, Eigen::VectorXd::Zero(m.num_free()));
   CscMatrix K_rest, A, K;
   assemble_stiffness(m, K_rest);
   const Eigen::MatrixXd M = s.mass().to_dense();
@@ -151,9 +153,9 @@ TEST(MechanicalSystem, CorotatedStiffnessDampingSparesRigidMotion) {
   // stiffness-damping force vanishes for the corotational material at any
   // rotation, while the rest stiffness would damp the rotation.
   const Model m = make_model(box_mesh(Vec3(1, 0.3, 0.2), {2, 1, 1}), 2, material(MaterialSpec::Model::linear), {});
-  MechanicalOptions o = options(MaterialSpec::Model::corotational);
+  MechanicalOptions o = options();
   o.damping_stiffness = 0.01;
-  MechanicalSystem s(m, o, Eigen::VectorXd::Zero(m.num_free()));
+  MechanicalSystem s(with_material(m, MaterialSpec::Model::corotational), o, Eigen::VectorXd::Zero(m.num_free()));
   const Eigen::Matrix3d Q = Eigen::AngleAxisd(1.75, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   const Vec3 omega(0.3, -2.0, 1.1), vt(0.5, 0.1, -0.2);
   Eigen::VectorXd u = rigid_motion(m, Q, Vec3(0.2, 0.3, 0.4)), v(m.num_free());
@@ -175,7 +177,7 @@ TEST(MechanicalSystem, CorotatedStiffnessDampingSparesRigidMotion) {
 
 TEST(MechanicalSystem, LinearMaterialNeedsNoElementData) {
   const Model m = make_model(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 2, material(MaterialSpec::Model::linear), {});
-  MechanicalSystem s(m, options(MaterialSpec::Model::linear), Eigen::VectorXd::Zero(m.num_free()));
+  MechanicalSystem s(m, options(), Eigen::VectorXd::Zero(m.num_free()));
   CscMatrix K_rest, K;
   assemble_stiffness(m, K_rest);
   Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(m.num_free(), 0, 0.1), f, Ku;

@@ -3,10 +3,10 @@
 // malformed corpus of tests/data/malformed, each with the one-line
 // "<file>:<line>: ..." message it must produce, and every truncation and
 // byte change of a valid file failing cleanly.
-#include "mesh_io.hpp"
+#include <bbfem/mesh/mesh_io.hpp>
 
-#include "bb_space.hpp"
-#include "vtu_writer.hpp"
+#include <bbfem/bb/bb_space.hpp>
+#include <bbfem/io/vtu_writer.hpp>
 
 #include <gtest/gtest.h>
 

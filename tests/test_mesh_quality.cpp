@@ -1,6 +1,6 @@
 // Mesh statistics of `bbfem info`: dihedral angles, radius ratio, counts,
 // components, inverted and degenerate tets.
-#include "mesh_quality.hpp"
+#include <bbfem/mesh/mesh_quality.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Assembly into the fixed CSC pattern against a dense reference, DOF
 // elimination, boundary faces and body forces.
-#include "boundary.hpp"
-#include "model.hpp"
+#include <bbfem/fem/boundary.hpp>
+#include <bbfem/fem/model.hpp>
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // element space, prescribed on the boundary (with its body force), must be
 // reproduced inside to round-off.
 #include "mesh_fixtures.hpp"
-#include "model.hpp"
+#include <bbfem/fem/model.hpp>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>

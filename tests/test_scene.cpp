@@ -1,7 +1,7 @@
 // Scene file parsing: values, defaults, path resolution, --set overrides, and
 // one error per validation rule (each message must name the key and the
 // problem), plus what check_supported rejects.
-#include "scene.hpp"
+#include <bbfem/scene/scene.hpp>
 
 #include <gtest/gtest.h>
 

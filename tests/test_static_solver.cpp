@@ -1,7 +1,7 @@
 // Static cantilever under an end load against Timoshenko beam theory.
-#include "boundary.hpp"
-#include "probe.hpp"
-#include "static_solver.hpp"
+#include <bbfem/fem/boundary.hpp>
+#include <bbfem/fem/probe.hpp>
+#include <bbfem/fem/static_solver.hpp>
 
 #include <gtest/gtest.h>
 

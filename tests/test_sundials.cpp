@@ -2,10 +2,11 @@
 // against central differences of their residual / right-hand side on a
 // deformed corotational mesh, failures that end in clear exceptions, and
 // IDA, ARKODE and full-Newton implicit Euler agreeing on a large-rotation run.
-#include "arkode_stepper.hpp"
-#include "ida_stepper.hpp"
-#include "implicit_euler.hpp"
-#include "stepper.hpp"
+#include "model_fixtures.hpp"
+#include <bbfem/integrators/arkode_stepper.hpp>
+#include <bbfem/integrators/ida_stepper.hpp>
+#include <bbfem/integrators/implicit_euler.hpp>
+#include <bbfem/integrators/stepper.hpp>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -33,8 +34,7 @@ MaterialSpec material(MaterialSpec::Model model, double young) {
 
 MechanicalOptions corotational_exact(double damping_mass = 0, double damping_stiffness = 0) {
   MechanicalOptions o;
-  o.model = MaterialSpec::Model::corotational;
-  o.corotation.tangent = bbfem::CorotationTangent::exact;
+  o.tangent = bbfem::CorotationTangent::exact;
   o.damping_mass = damping_mass;
   o.damping_stiffness = damping_stiffness;
   return o;

@@ -4,10 +4,10 @@
 //
 // Compiled in every build; the tests that need the mesher skip when the
 // build has no CGAL (surface_meshing_available() is false).
-#include "mesh_io.hpp"
-#include "mesh_quality.hpp"
-#include "scene.hpp"
-#include "surface_mesher.hpp"
+#include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/mesh/mesh_quality.hpp>
+#include <bbfem/scene/scene.hpp>
+#include <bbfem/meshing/surface_mesher.hpp>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // VTU/PVD output and atomic file writing.
-#include "atomic_file.hpp"
-#include "bb_space.hpp"
-#include "tet_mesh.hpp"
-#include "vtu_writer.hpp"
+#include <bbfem/io/atomic_file.hpp>
+#include <bbfem/bb/bb_space.hpp>
+#include <bbfem/mesh/tet_mesh.hpp>
+#include <bbfem/io/vtu_writer.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 #include "compare.hpp"
 
-#include "atomic_file.hpp"
+#include <bbfem/io/atomic_file.hpp>
 #include "run_dynamic.hpp"
-#include "stepper.hpp"
+#include <bbfem/integrators/stepper.hpp>
 #include "svg_plot.hpp"
-#include "timer.hpp"
+#include <bbfem/util/timer.hpp>
 
 #include <cmath>
 #include <cstdio>

@@ -13,7 +13,7 @@
 //     energy made by the integration, not by the physics.
 #pragma once
 
-#include "model.hpp"
+#include <bbfem/fem/model.hpp>
 #include "outputs.hpp"
 
 #include <Eigen/Core>

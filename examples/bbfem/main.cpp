@@ -12,7 +12,7 @@
 #include "mesh_commands.hpp"
 #include "run_dynamic.hpp"
 #include "run_static.hpp"
-#include "scene.hpp"
+#include <bbfem/scene/scene.hpp>
 #include "scene_setup.hpp"
 
 #include <cstring>

@@ -1,9 +1,9 @@
 #include "mesh_commands.hpp"
 
-#include "mesh_io.hpp"
-#include "mesh_quality.hpp"
-#include "surface_mesher.hpp"
-#include "timer.hpp"
+#include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/mesh/mesh_quality.hpp>
+#include <bbfem/meshing/surface_mesher.hpp>
+#include <bbfem/util/timer.hpp>
 
 #include <algorithm>
 #include <cctype>

@@ -1,8 +1,8 @@
 #include "outputs.hpp"
 
-#include "atomic_file.hpp"
-#include "timer.hpp"
-#include "vtu_writer.hpp"
+#include <bbfem/io/atomic_file.hpp>
+#include <bbfem/util/timer.hpp>
+#include <bbfem/io/vtu_writer.hpp>
 
 #include <Eigen/LU>
 

@@ -3,7 +3,7 @@
 // temporary name and renamed.
 #pragma once
 
-#include "mechanical_system.hpp"
+#include <bbfem/fem/mechanical_system.hpp>
 #include "scene_setup.hpp"
 
 #include <nlohmann/json.hpp>

@@ -1,12 +1,12 @@
 #include "run_dynamic.hpp"
 
-#include "atomic_file.hpp"
+#include <bbfem/io/atomic_file.hpp>
 #include "divergence_check.hpp"
-#include "stepper.hpp"
-#include "mechanical_system.hpp"
+#include <bbfem/integrators/stepper.hpp>
+#include <bbfem/fem/mechanical_system.hpp>
 #include "outputs.hpp"
 #include "stats.hpp"
-#include "timer.hpp"
+#include <bbfem/util/timer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -19,14 +19,10 @@ namespace bbfem::cli {
 
 MechanicalOptions mechanical_options(const Scene& s) {
   MechanicalOptions o;
-  o.model = s.material.model;
-  o.corotation.inversion_threshold = s.material.inversion_threshold;
-  o.corotation.force = s.material.corotation == MaterialSpec::Corotation::paper ? CorotationForce::paper
-                                                                                : CorotationForce::consistent;
   switch (s.integrator.tangent) {
-    case IntegratorSpec::Tangent::warped: o.corotation.tangent = CorotationTangent::warped; break;
-    case IntegratorSpec::Tangent::exact: o.corotation.tangent = CorotationTangent::exact; break;
-    case IntegratorSpec::Tangent::projected: o.corotation.tangent = CorotationTangent::projected; break;
+    case IntegratorSpec::Tangent::warped: o.tangent = CorotationTangent::warped; break;
+    case IntegratorSpec::Tangent::exact: o.tangent = CorotationTangent::exact; break;
+    case IntegratorSpec::Tangent::projected: o.tangent = CorotationTangent::projected; break;
   }
   o.damping_mass = s.damping_mass;
   o.damping_stiffness = s.damping_stiffness;

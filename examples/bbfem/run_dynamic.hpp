@@ -2,7 +2,7 @@
 // integrator, with progress on stderr and the output folder.
 #pragma once
 
-#include "mechanical_system.hpp"
+#include <bbfem/fem/mechanical_system.hpp>
 #include "scene_setup.hpp"
 
 #include <string>

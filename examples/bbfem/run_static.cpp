@@ -1,9 +1,9 @@
 #include "run_static.hpp"
 
 #include "outputs.hpp"
-#include "static_solver.hpp"
+#include <bbfem/fem/static_solver.hpp>
 #include "stats.hpp"
-#include "timer.hpp"
+#include <bbfem/util/timer.hpp>
 
 #include <iostream>
 

@@ -1,8 +1,8 @@
 #include "scene_setup.hpp"
 
-#include "mesh_io.hpp"
-#include "surface_mesher.hpp"
-#include "timer.hpp"
+#include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/meshing/surface_mesher.hpp>
+#include <bbfem/util/timer.hpp>
 
 #include <Eigen/Geometry>
 

@@ -2,10 +2,10 @@
 // is written: the mesh, the model, the loads and the probe locations.
 #pragma once
 
-#include "boundary.hpp"
-#include "model.hpp"
-#include "probe.hpp"
-#include "scene.hpp"
+#include <bbfem/fem/boundary.hpp>
+#include <bbfem/fem/model.hpp>
+#include <bbfem/fem/probe.hpp>
+#include <bbfem/scene/scene.hpp>
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Pieces of stats.json shared by every method.
 #pragma once
 
-#include "linear_solver.hpp"
+#include <bbfem/linalg/linear_solver.hpp>
 #include "scene_setup.hpp"
 
 #include <nlohmann/json.hpp>

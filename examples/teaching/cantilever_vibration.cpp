@@ -15,9 +15,9 @@
 // damping: backward Euler damps strongly, BDF2 a little, the L-stable ESDIRK
 // barely at this accuracy), and the run time. Exits 0 when every frequency is
 // within 2 % of Euler-Bernoulli.
-#include "stepper.hpp"
-#include "probe.hpp"
-#include "timer.hpp"
+#include <bbfem/integrators/stepper.hpp>
+#include <bbfem/fem/probe.hpp>
+#include <bbfem/util/timer.hpp>
 
 #include <cmath>
 #include <cstdio>

@@ -17,7 +17,7 @@
 // forces carry no net torque, but a deforming free body may still turn
 // (its angular momentum stays 0, its orientation need not), and this one
 // settles tilted by about 11 degrees.
-#include "implicit_euler.hpp"
+#include <bbfem/integrators/implicit_euler.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -32,11 +32,10 @@ int main(int argc, char** argv) {
   rubber.young = 1e5;
   rubber.poisson = 0.3;
   rubber.density = 1000;
+  rubber.inversion_threshold = 0.1;
   const Model model = make_model(box_mesh(Vec3(1, 1, 1), {2, 2, 2}), 2, rubber, {});
 
   MechanicalOptions options;
-  options.model = MaterialSpec::Model::corotational;
-  options.corotation.inversion_threshold = 0.1;
   options.damping_mass = 4.0;
   MechanicalSystem system(model, options, Eigen::VectorXd::Zero(model.num_free()));
 

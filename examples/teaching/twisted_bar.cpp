@@ -12,8 +12,8 @@
 // initial shape are the twisted rest control points: the twist is not a
 // polynomial, so this is its BB interpolant, not an exact representation.
 // Prints the end's rotation angle over time and writes frames for ParaView.
-#include "implicit_euler.hpp"
-#include "vtu_writer.hpp"
+#include <bbfem/integrators/implicit_euler.hpp>
+#include <bbfem/io/vtu_writer.hpp>
 
 #include <Eigen/Geometry>
 
@@ -36,7 +36,6 @@ int main(int argc, char** argv) {
   const Model model = make_model(box_mesh(Vec3(1, 0.1, 0.1), {10, 1, 1}), 2, steel_like, {clamp});
 
   MechanicalOptions options;
-  options.model = MaterialSpec::Model::corotational;
   options.damping_mass = 1.0;
   MechanicalSystem system(model, options, Eigen::VectorXd::Zero(model.num_free()));
 

@@ -1,0 +1,1 @@
+target_sources(bbfem PRIVATE bb_space.cpp bernstein.cpp)

@@ -1,0 +1,38 @@
+// The core of bbfem in one include: BB algebra, tet meshes and their files,
+// the model and its mechanical system, linear solvers, the static solve,
+// probes and VTU output, and the materials (targets bbfem::bbfem and
+// bbfem::materials, what find_package(bbfem) gives). Internals (details/)
+// are not here.
+//
+// The other parts have their own headers and components, so that a program
+// that does not use them needs neither their headers nor their dependencies:
+//   time integrators (SUNDIALS)  <bbfem/integrators/...>, bbfem::integrators,
+//                                find_package(bbfem COMPONENTS integrators)
+//   surface meshing (CGAL)       <bbfem/meshing/surface_mesher.hpp>,
+//                                bbfem::meshing, COMPONENTS meshing
+//   JSON scene files             <bbfem/scene/scene.hpp>, bbfem::scene,
+//                                COMPONENTS scene
+#pragma once
+
+#include <bbfem/bb/bb_space.hpp>
+#include <bbfem/bb/bernstein.hpp>
+#include <bbfem/fem/boundary.hpp>
+#include <bbfem/fem/degree.hpp>
+#include <bbfem/fem/dof_map.hpp>
+#include <bbfem/fem/element.hpp>
+#include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/fem/model.hpp>
+#include <bbfem/fem/model_spec.hpp>
+#include <bbfem/fem/probe.hpp>
+#include <bbfem/fem/static_solver.hpp>
+#include <bbfem/io/atomic_file.hpp>
+#include <bbfem/io/vtu_writer.hpp>
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/linalg/sparse_matrix.hpp>
+#include <bbfem/materials/corotation.hpp>
+#include <bbfem/materials/material.hpp>
+#include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/mesh/mesh_quality.hpp>
+#include <bbfem/mesh/tet_mesh.hpp>
+#include <bbfem/util/error.hpp>
+#include <bbfem/util/timer.hpp>

@@ -1,0 +1,133 @@
+// The semi-discrete equations of motion over the free DOFs,
+//   M a + D v + f(u) = f_ext,
+// with Rayleigh damping D = alpha M + beta K_d only when asked for (K_d the
+// rest stiffness for a linear material, the corotated stiffness J^T K0 J
+// for a corotational one, so rigid motion is never damped), and
+// the one effective matrix every integrator's Newton matrix reduces to,
+//   A = alpha_M M + alpha_D D + alpha_K K(u),
+// filled into the model's fixed CSC pattern.
+#pragma once
+
+#include <bbfem/materials/material.hpp>
+#include <bbfem/fem/model.hpp>
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <vector>
+
+namespace bbfem {
+
+/// How the system evaluates what the model's material defines (the
+/// material itself, its parameters and its force, come from model.material).
+struct MechanicalOptions {
+  /// Tangent of a corotational material in every Newton matrix.
+  CorotationTangent tangent = CorotationTangent::exact;
+  double damping_mass = 0;       // alpha of D = alpha M + beta K_d, >= 0
+  double damping_stiffness = 0;  // beta, >= 0
+};
+
+/// Counters of the work done on the system, cumulative over its life.
+struct MechanicalCounters {
+  long force_evaluations = 0;    // f(u), with or without tangent
+  long tangent_evaluations = 0;  // K(u)
+  long rotation_updates = 0;     // evaluations that refreshed every element rotation
+  long svd_fallbacks = 0;        // element evaluations that needed the SVD
+  long singular_rotations = 0;   // element evaluations where R was not differentiable
+  int last_svd_fallbacks = 0;    // in the latest evaluation
+  int last_inverted = 0;         // elements with det F <= 0 in the latest evaluation
+  double seconds_forces = 0;     // element forces, tangents and rotations
+  double seconds_assembly = 0;   // scattering into the global vector / matrix
+};
+
+class MechanicalSystem {
+ public:
+  /// f_ext: external load over the free DOFs (constant in time). The
+  /// system shares the model; the second form takes a model by value (move
+  /// one in, or it is copied). Throws InputError for a load of the wrong
+  /// size, negative damping, or the projected tangent with the paper force.
+  MechanicalSystem(std::shared_ptr<const Model> model, const MechanicalOptions& options, Eigen::VectorXd f_ext);
+  MechanicalSystem(Model model, const MechanicalOptions& options, Eigen::VectorXd f_ext);
+  ~MechanicalSystem();
+  MechanicalSystem(const MechanicalSystem&) = delete;
+  MechanicalSystem& operator=(const MechanicalSystem&) = delete;
+
+  int size() const { return model_->num_free(); }
+  const Model& model() const { return *model_; }
+  const std::shared_ptr<const Model>& shared_model() const { return model_; }
+  const MechanicalOptions& options() const { return options_; }
+  bool has_damping() const { return options_.damping_mass != 0 || options_.damping_stiffness != 0; }
+  /// Whether D depends on u (stiffness damping of a corotational material).
+  bool damping_rotates() const { return !is_linear() && options_.damping_stiffness != 0; }
+  /// Whether the internal force is linear in u (so K never changes).
+  bool is_linear() const { return model_->material.model == MaterialSpec::Model::linear; }
+  /// Whether the tangent K(u) is symmetric (every material but the paper force).
+  bool symmetric_tangent() const;
+  /// The corotation settings in use (from the model's material and the options).
+  CorotationOptions corotation() const;
+
+  const CscMatrix& mass() const { return M_; }
+  /// out = D(u) v (zero without damping). For corotational stiffness
+  /// damping this is beta sum_e J_e^T K0_e J_e v_e with the rotations at u
+  /// (the force of the dissipation potential 1/2 beta du/dt . K0 du/dt).
+  void damping_force(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  const Eigen::VectorXd& external_force() const { return f_ext_; }
+
+  /// Internal force f(u). Refreshes the element rotations of a rotating material.
+  void internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f);
+  /// f(u) and its tangent K = df/du in the model's pattern. When D depends
+  /// on u, also refreshes D to D(u) for effective_matrix.
+  void internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K);
+
+  /// A = alpha_M M + alpha_D D + alpha_K K, with K from
+  /// internal_force_and_tangent and D at the state of that call (the
+  /// derivative of D(u) v with respect to u, of order beta |v|, is left
+  /// out: a modified Newton for damped corotational scenes); A takes the
+  /// model's pattern.
+  void effective_matrix(double alpha_M, double alpha_D, double alpha_K, const CscMatrix& K,
+                        CscMatrix& A) const;
+
+  /// Power dissipated by damping, v . D(u) v.
+  double dissipation_power(const Eigen::VectorXd& u, const Eigen::VectorXd& v);
+
+  /// r = M a + D v + f(u) - f_ext.
+  void residual(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                Eigen::VectorXd& r);
+
+  double kinetic_energy(const Eigen::VectorXd& v) const;
+  /// Linear momentum int rho v and angular momentum int rho x x v about the
+  /// origin (x = X + u), exact for the BB fields: sum_ij M_ij x_i x v_j.
+  struct Momentum {
+    Eigen::Vector3d linear = Eigen::Vector3d::Zero(), angular = Eigen::Vector3d::Zero();
+  };
+  Momentum momentum(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const;
+  /// Elastic energy of the material at u: 1/2 u.K u (linear) or
+  /// sum_e 1/2 (R^T x - X).K0 (R^T x - X) (corotational).
+  double elastic_energy(const Eigen::VectorXd& u) const;
+
+  /// det F of every element's corner deformation at u (free DOFs).
+  std::vector<double> det_F(const Eigen::VectorXd& u) const;
+
+  const MechanicalCounters& counters() const { return counters_; }
+
+ private:
+  template <int P>
+  void evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K);
+  /// beta sum_e Kd_e(u): into D_ (as values over the pattern) when D is
+  /// given, and times v into out when out is given.
+  template <int P>
+  void evaluate_damping(const Eigen::VectorXd& u, const Eigen::VectorXd* v, Eigen::VectorXd* out,
+                        std::vector<double>* D);
+
+  std::shared_ptr<const Model> model_;
+  MechanicalOptions options_;
+  Eigen::VectorXd f_ext_;
+  CscMatrix M_;
+  CscMatrix K_rest_;  // assembled only when needed: linear material or stiffness damping
+  std::vector<double> damping_values_;  // D in the pattern (at the latest tangent when it rotates), or empty
+  struct Rest;      // per-element rest data for the element-wise materials
+  std::unique_ptr<Rest> rest_;
+  MechanicalCounters counters_;
+};
+
+}  // namespace bbfem

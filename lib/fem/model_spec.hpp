@@ -1,0 +1,62 @@
+// The plain C++ values a model is built from: regions (axis-aligned boxes),
+// the material with its per-region parameters, clamps and face loads. The
+// scene parser maps its JSON onto these; a library user fills them in code.
+#pragma once
+
+#include <bbfem/materials/corotation.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+#include <vector>
+
+namespace bbfem {
+
+/// Closed axis-aligned box [min, max].
+struct Box {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+  bool contains(const Eigen::Vector3d& x) const {
+    return (x.array() >= min.array()).all() && (x.array() <= max.array()).all();
+  }
+};
+
+/// Parameters that differ from the material's inside a box (the tets whose
+/// rest centroid it contains; the last matching region wins).
+struct MaterialRegion {
+  Box box;
+  std::optional<double> young, poisson, density;
+};
+
+/// The one owner of the material choice: the model keeps it and the
+/// mechanical system builds its constitutive model from it.
+struct MaterialSpec {
+  enum class Model { linear, corotational } model = Model::linear;
+  double young = 1e6;     // Pa, > 0
+  double poisson = 0.3;   // in (-1, 0.5)
+  double density = 1000;  // kg/m^3, > 0
+  std::vector<MaterialRegion> regions;
+  /// Corotational: det F at or below this uses the inversion-safe SVD
+  /// (in [0, 1); 0: only for inverted elements).
+  double inversion_threshold = 0.0;
+  /// Corotational: the exact energy gradient (default) or the source paper's force.
+  using Corotation = CorotationForce;
+  Corotation corotation = Corotation::consistent;
+};
+
+/// Clamps the chosen displacement components of every control point whose
+/// rest position lies in the box.
+struct FixedSpec {
+  Box box;
+  std::array<bool, 3> components = {true, true, true};
+};
+
+/// A total force spread as a uniform traction over the boundary faces that
+/// lie in the box (see traction_load).
+struct LoadSpec {
+  Box box;
+  Eigen::Vector3d total_force = Eigen::Vector3d::Zero();
+};
+
+}  // namespace bbfem

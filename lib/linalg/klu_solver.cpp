@@ -1,0 +1,111 @@
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/util/error.hpp>
+#include <bbfem/util/timer.hpp>
+
+#include <klu.h>
+
+#include <sstream>
+#include <stdexcept>
+
+namespace bbfem {
+namespace {
+
+/// When klu_refactor's pivots have degraded this far (KLU's cheap rcond
+/// estimate: min |u_ii| / max |u_ii|) the pivot order is refreshed with a new
+/// factorization.
+constexpr double kRefactorRcondLimit = 1e-12;
+
+class KluSolver final : public LinearSolver {
+ public:
+  explicit KluSolver(KluOrdering ordering) {
+    klu_defaults(&common_);
+    common_.ordering = ordering == KluOrdering::amd ? 0 : 1;
+  }
+  ~KluSolver() override { release(); }
+  KluSolver(const KluSolver&) = delete;
+  KluSolver& operator=(const KluSolver&) = delete;
+
+  using LinearSolver::analyze;
+  void analyze(const CscMatrix& A, const MatrixProperties& /*properties: LU needs none*/) override {
+    Timer t;
+    release();
+    n_ = A.n;
+    symbolic_ = klu_analyze(A.n, const_cast<int*>(A.col_start.data()),
+                            const_cast<int*>(A.row_index.data()), &common_);
+    if (!symbolic_) fail("klu_analyze");
+    ++stats_.analyses;
+    stats_.seconds_analysis += t.seconds();
+  }
+
+  void factor(const CscMatrix& A) override {
+    if (!symbolic_ || A.n != n_) throw std::logic_error("KLU: factor before analyze");
+    Timer t;
+    int* Ap = const_cast<int*>(A.col_start.data());
+    int* Ai = const_cast<int*>(A.row_index.data());
+    double* Ax = const_cast<double*>(A.values.data());
+    bool fresh = true;
+    if (numeric_) {
+      if (klu_refactor(Ap, Ai, Ax, symbolic_, numeric_, &common_) && klu_rcond(symbolic_, numeric_, &common_) &&
+          common_.rcond > kRefactorRcondLimit) {
+        fresh = false;
+        ++stats_.refactorizations;
+      } else {
+        klu_free_numeric(&numeric_, &common_);
+      }
+    }
+    if (fresh) {
+      numeric_ = klu_factor(Ap, Ai, Ax, symbolic_, &common_);
+      if (!numeric_) fail("klu_factor");
+      klu_rcond(symbolic_, numeric_, &common_);
+      ++stats_.factorizations;
+      stats_.factor_nonzeros = numeric_->lnz + numeric_->unz + numeric_->nzoff;
+    }
+    stats_.rcond = common_.rcond;
+    if (!(common_.rcond > 0)) {
+      std::ostringstream s;
+      s << "KLU: the matrix is singular (rcond " << common_.rcond
+        << "): is the body free to move rigidly or are clamped regions empty?";
+      throw SolverError(s.str());
+    }
+    stats_.seconds_factorization += t.seconds();
+  }
+
+  using LinearSolver::solve;
+  void solve(Eigen::VectorXd& b) override {
+    if (!numeric_) throw std::logic_error("KLU: solve before factor");
+    Timer t;
+    if (!klu_solve(symbolic_, numeric_, n_, 1, b.data(), &common_)) fail("klu_solve");
+    ++stats_.solves;
+    stats_.seconds_solve += t.seconds();
+  }
+
+  const LinearSolverStats& stats() const override { return stats_; }
+  std::string name() const override {
+    return common_.ordering == 0 ? "klu (amd)" : "klu (colamd)";
+  }
+
+ private:
+  void release() {
+    if (numeric_) klu_free_numeric(&numeric_, &common_);
+    if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
+  }
+  [[noreturn]] void fail(const char* what) const {
+    std::ostringstream s;
+    s << "KLU: " << what << " failed (status " << common_.status << ")";
+    throw SolverError(s.str());
+  }
+
+  klu_common common_{};
+  klu_symbolic* symbolic_ = nullptr;
+  klu_numeric* numeric_ = nullptr;
+  int n_ = 0;
+  LinearSolverStats stats_;
+};
+
+}  // namespace
+
+std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering) {
+  return std::make_unique<KluSolver>(ordering);
+}
+
+}  // namespace bbfem

@@ -1,0 +1,74 @@
+// The seam through which every integrator and the static solve solve their
+// Newton systems with the effective matrix A = alpha M + beta D + gamma K(u):
+// analyse a pattern once, factor (or refactor, or set up a preconditioner
+// for) values, solve. Direct and iterative solvers implement the same
+// interface; KLU is the one this build ships.
+#pragma once
+
+#include <bbfem/linalg/sparse_matrix.hpp>
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+
+namespace bbfem {
+
+/// What the caller knows of the matrices it will factor, given once with
+/// the pattern.
+struct MatrixProperties {
+  /// The values will be symmetric (the consistent corotational and the
+  /// linear tangents; not the paper force's): a solver may use Cholesky.
+  bool symmetric = false;
+  /// Columns spanning the near-null space of the stiffness (the six rigid
+  /// modes over the free DOFs, for algebraic multigrid), or empty. Direct
+  /// solvers ignore it.
+  Eigen::MatrixXd near_null_space;
+};
+
+struct LinearSolverStats {
+  int analyses = 0;
+  int factorizations = 0;    // fresh numeric factorizations (or preconditioner setups)
+  int refactorizations = 0;  // numeric refactorizations reusing the pivot order
+  int solves = 0;
+  long iterations = 0;       // total iterations of an iterative solver (0 for direct ones)
+  int last_iterations = 0;   // of the latest solve
+  long factor_nonzeros = 0;  // L + U (+ off-diagonal blocks) of the last factorization
+  double rcond = 0;          // reciprocal condition estimate of the last factorization
+  double seconds_analysis = 0, seconds_factorization = 0, seconds_solve = 0;
+};
+
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  /// Symbolic analysis of the pattern of A (values ignored). Must precede
+  /// factor; a new call forgets the previous pattern.
+  virtual void analyze(const CscMatrix& A, const MatrixProperties& properties) = 0;
+  void analyze(const CscMatrix& A) { analyze(A, MatrixProperties{}); }
+  /// Numeric factorization of A, whose pattern is the analysed one. After
+  /// the first call, implementations may refactor with the previous pivot
+  /// order and fall back to a fresh factorization when that is unstable.
+  /// Throws SolverError when A is singular.
+  virtual void factor(const CscMatrix& A) = 0;
+  /// Solves A x = b in place (to round-off for a direct solver, to the
+  /// tolerance of solve(b, x, tolerance) with x = 0 for an iterative one).
+  virtual void solve(Eigen::VectorXd& b) = 0;
+  /// Solves A x = b with x's entries as the initial guess, to a relative
+  /// residual of `tolerance` (ignored by direct solvers, which solve to
+  /// round-off).
+  virtual void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance) {
+    (void)tolerance;
+    x = b;
+    solve(x);
+  }
+  virtual bool is_iterative() const { return false; }
+  virtual const LinearSolverStats& stats() const = 0;
+  virtual std::string name() const = 0;
+};
+
+enum class KluOrdering { amd, colamd };
+
+/// KLU (SuiteSparse): BTF + fill-reducing ordering + left-looking LU.
+std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering = KluOrdering::amd);
+
+}  // namespace bbfem

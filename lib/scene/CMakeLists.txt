@@ -1,0 +1,1 @@
+target_sources(bbfem_scene PRIVATE scene.cpp)

@@ -1,0 +1,657 @@
+// Scene file parsing and validation. The whole file is checked before any
+// work starts, and every message names the file and the key (as a dotted path
+// with [N] indices) so that a user can find the mistake without reading code.
+#include <bbfem/scene/scene.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <initializer_list>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace bbfem {
+
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------
+// Names of the enumerations, shared by the parser and check_supported so that
+// messages use the spelling of the scene file.
+
+template <class E>
+using NameTable = std::vector<std::pair<const char*, E>>;
+
+using Method = IntegratorSpec::Method;
+using Model = MaterialSpec::Model;
+
+const NameTable<Method> kMethods = {{"static", Method::static_solve},
+                                    {"implicit-euler", Method::implicit_euler},
+                                    {"ida", Method::ida},
+                                    {"arkode", Method::arkode}};
+const NameTable<Model> kModels = {{"linear", Model::linear},
+                                  {"corotational", Model::corotational}};
+const NameTable<IntegratorSpec::Newton> kNewton = {{"linearized", IntegratorSpec::Newton::linearized},
+                                                   {"full", IntegratorSpec::Newton::full}};
+const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec::Tangent::warped},
+                                                       {"exact", IntegratorSpec::Tangent::exact},
+                                                       {"projected", IntegratorSpec::Tangent::projected}};
+const NameTable<IntegratorSpec::LinearSolver> kLinearSolvers = {
+    {"klu", IntegratorSpec::LinearSolver::klu}, {"full2n", IntegratorSpec::LinearSolver::full2n}};
+const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
+                                                          {"paper", MaterialSpec::Corotation::paper}};
+
+template <class E>
+std::string name_of(const NameTable<E>& table, E value) {
+  for (const auto& [name, v] : table)
+    if (v == value) return name;
+  return "?";
+}
+
+// Which integrator keys each method reads; a key of another method is an
+// error because it would otherwise be silently ignored ("method" and
+// "tangent" apply to all).
+bool applies_to(Method method, const std::string& key) {
+  using Keys = std::vector<std::string>;
+  static const Keys common = {"method", "tangent"};
+  static const std::vector<std::pair<Method, Keys>> by_method = {
+      {Method::static_solve, {"tol", "max_newton_iterations"}},
+      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations"}},
+      {Method::ida, {"rtol", "atol", "max_order", "max_step", "linear_solver"}},
+      {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}}};
+  const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
+  if (in(common)) return true;
+  for (const auto& [m, keys] : by_method)
+    if (m == method) return in(keys);
+  return false;
+}
+
+// ---------------------------------------------------------------------------
+// Messages
+
+std::string join(std::initializer_list<const char*> words) {
+  std::string s;
+  for (const char* w : words) s += (s.empty() ? "" : ", ") + std::string(w);
+  return s;
+}
+
+// A short description of a JSON value for "got ..." (long values cut, so a
+// message stays one readable line).
+std::string describe(const json& v) {
+  if (v.is_array()) return "an array of " + std::to_string(v.size()) + " elements";
+  if (v.is_object()) return "an object";
+  std::string text = v.dump();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return std::string(v.type_name()) + " " + text;
+}
+
+// A number computed or defaulted (not the user's literal): shortest
+// round-trip form, without the ".0" that nlohmann adds to whole numbers.
+std::string format_number(double x) {
+  std::string s = json(x).dump();
+  if (s.size() > 2 && s.compare(s.size() - 2, 2, ".0") == 0) s.resize(s.size() - 2);
+  return s;
+}
+
+// Where a value sits: the file and the key path, for messages.
+class Where {
+ public:
+  Where(std::string source, std::string path) : source_(std::move(source)), path_(std::move(path)) {}
+
+  Where key(const std::string& k) const {
+    // A key with control characters is shown quoted and escaped, so that the
+    // message stays on one line.
+    const bool plain = std::none_of(k.begin(), k.end(), [](unsigned char c) { return c < 0x20; });
+    const std::string shown = plain ? k : json(k).dump();
+    return {source_, path_.empty() ? shown : path_ + "." + shown};
+  }
+  Where index(std::size_t i) const { return {source_, path_ + "[" + std::to_string(i) + "]"}; }
+
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw std::runtime_error(source_ + ": " + (path_.empty() ? "" : path_ + ": ") + problem);
+  }
+
+ private:
+  std::string source_;
+  std::string path_;
+};
+
+// A condition on a number with the words that state it in a message.
+struct Check {
+  std::function<bool(double)> ok;
+  std::string what;  // completes "must be ..."
+};
+
+const Check any_number{[](double) { return true; }, ""};
+const Check positive{[](double x) { return x > 0; }, "> 0"};
+const Check non_negative{[](double x) { return x >= 0; }, ">= 0"};
+const Check non_zero{[](double x) { return x != 0; }, "non-zero"};
+const Check poisson_range{[](double x) { return x > -1 && x < 0.5; }, "in (-1, 0.5)"};
+const Check unit_half_open{[](double x) { return x >= 0 && x < 1; }, "in [0, 1)"};
+
+// ---------------------------------------------------------------------------
+// Reading single values
+
+double read_number(const json& v, const Where& at, const Check& check) {
+  if (!v.is_number()) at.fail("expected a number, got " + describe(v));
+  const double x = v.get<double>();
+  // The parser rejects overflowing literals, but values also arrive from
+  // --set and from code, so the guard stays here.
+  if (!std::isfinite(x)) at.fail("must be a finite number");
+  if (!check.ok(x)) at.fail("must be " + check.what + ", got " + v.dump());
+  return x;
+}
+
+// Integers must be written as JSON integers ("2.0" is a float and rejected)
+// and are range-checked in 64 bits before narrowing, so that a huge value is
+// reported instead of wrapping.
+int read_integer(const json& v, const Where& at, int lo, int hi = INT_MAX) {
+  if (!v.is_number_integer()) at.fail("expected an integer, got " + describe(v));
+  // nlohmann stores non-negative literals as unsigned: beyond INT64_MAX only
+  // "too big" is possible.
+  const bool huge = v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(INT64_MAX);
+  const std::int64_t x = huge ? INT64_MAX : v.get<std::int64_t>();
+  if (x > hi && hi == INT_MAX) at.fail("is too large for an integer, got " + v.dump());
+  if (x < lo || x > hi) {
+    const std::string range = hi == INT_MAX ? ">= " + std::to_string(lo)
+                                            : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    at.fail("must be an integer " + range + ", got " + v.dump());
+  }
+  return static_cast<int>(x);
+}
+
+std::string read_string(const json& v, const Where& at) {
+  if (!v.is_string()) at.fail("expected a string, got " + describe(v));
+  std::string s = v.get<std::string>();
+  if (s.empty()) at.fail("must not be empty");
+  return s;
+}
+
+Eigen::Vector3d read_vec3(const json& v, const Where& at, const Check& check) {
+  if (!v.is_array() || v.size() != 3) at.fail("expected an array of 3 numbers, got " + describe(v));
+  Eigen::Vector3d x;
+  for (std::size_t i = 0; i < 3; ++i) x[i] = read_number(v[i], at.index(i), check);
+  return x;
+}
+
+template <class E>
+E read_choice(const json& v, const Where& at, const NameTable<E>& table) {
+  std::string expected;
+  for (const auto& [name, value] : table) {
+    if (v.is_string() && v.get<std::string>() == name) return value;
+    expected += (expected.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+  }
+  at.fail("must be one of " + expected + ", got " + describe(v));
+}
+
+// ---------------------------------------------------------------------------
+// Reader: one JSON object and its key path. Getters leave the output alone
+// when the key is absent, so the struct's defaults are the schema's defaults.
+
+class Reader {
+ public:
+  Reader(const json& object, Where where) : j_(object), at_(std::move(where)) {
+    if (!j_.is_object()) at_.fail("expected an object, got " + describe(j_));
+  }
+
+  const Where& at() const { return at_; }
+  bool has(const char* key) const { return j_.contains(key); }
+  const json& operator[](const char* key) const { return j_.at(key); }
+  std::vector<std::string> keys() const {
+    std::vector<std::string> out;
+    for (const auto& item : j_.items()) out.push_back(item.key());
+    return out;
+  }
+
+  // Every object lists its keys, so a misspelt key is an error instead of a
+  // silently ignored setting.
+  void allow_only(std::initializer_list<const char*> keys) const {
+    for (const std::string& key : this->keys()) {
+      const bool known = std::any_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; });
+      if (!known) at_.key(key).fail("unknown key (expected one of " + join(keys) + ")");
+    }
+  }
+  void require(const char* key) const {
+    if (!has(key)) at_.key(key).fail("is required");
+  }
+
+  Reader object(const char* key) const { return Reader(j_.at(key), at_.key(key)); }
+
+  // An array whose elements are objects; an absent key gives no elements.
+  std::vector<Reader> objects(const char* key) const {
+    std::vector<Reader> out;
+    if (!has(key)) return out;
+    const json& a = j_.at(key);
+    if (!a.is_array()) at_.key(key).fail("expected an array, got " + describe(a));
+    for (std::size_t i = 0; i < a.size(); ++i) out.emplace_back(a[i], at_.key(key).index(i));
+    return out;
+  }
+
+  void number(const char* key, double& out, const Check& check = any_number) const {
+    if (has(key)) out = read_number(j_.at(key), at_.key(key), check);
+  }
+  void number(const char* key, std::optional<double>& out, const Check& check) const {
+    if (has(key)) out = read_number(j_.at(key), at_.key(key), check);
+  }
+  void integer(const char* key, int& out, int lo, int hi = INT_MAX) const {
+    if (has(key)) out = read_integer(j_.at(key), at_.key(key), lo, hi);
+  }
+  void string(const char* key, std::string& out) const {
+    if (has(key)) out = read_string(j_.at(key), at_.key(key));
+  }
+  void boolean(const char* key, bool& out) const {
+    if (!has(key)) return;
+    const json& v = j_.at(key);
+    if (!v.is_boolean()) at_.key(key).fail("expected true or false, got " + describe(v));
+    out = v.get<bool>();
+  }
+  void vec3(const char* key, Eigen::Vector3d& out, const Check& check = any_number) const {
+    if (has(key)) out = read_vec3(j_.at(key), at_.key(key), check);
+  }
+  template <class E>
+  void choice(const char* key, E& out, const NameTable<E>& table) const {
+    if (has(key)) out = read_choice(j_.at(key), at_.key(key), table);
+  }
+
+ private:
+  const json& j_;
+  Where at_;
+};
+
+// ---------------------------------------------------------------------------
+// The sections of the scene
+
+std::string resolve(const std::string& base_dir, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative() && !base_dir.empty()) p = fs::path(base_dir) / p;
+  return p.lexically_normal().string();
+}
+
+// Regions (fixed, loads, material regions) must name their box: the default
+// zero box would silently select (almost) nothing.
+Box read_box(const Reader& owner) {
+  owner.require("box");
+  const Reader r = owner.object("box");
+  r.allow_only({"min", "max"});
+  r.require("min");
+  r.require("max");
+  Box box;
+  r.vec3("min", box.min);
+  r.vec3("max", box.max);
+  for (int c = 0; c < 3; ++c)
+    if (box.min[c] > box.max[c])
+      r.at().fail("min must be <= max componentwise, got min[" + std::to_string(c) +
+                  "] = " + format_number(box.min[c]) + " > max[" + std::to_string(c) +
+                  "] = " + format_number(box.max[c]));
+  return box;
+}
+
+MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
+  r.allow_only({"box", "file", "surface", "cell_size", "facet_size", "facet_distance", "seed"});
+  const int kinds = int(r.has("box")) + int(r.has("file")) + int(r.has("surface"));
+  if (kinds != 1) r.at().fail("expected exactly one of \"box\", \"file\", \"surface\"");
+  MeshSpec m;
+  if (r.has("box")) {
+    m.kind = MeshSpec::Kind::box;
+    const Reader b = r.object("box");
+    b.allow_only({"size", "cells", "origin"});
+    b.vec3("size", m.size, positive);
+    b.vec3("origin", m.origin);
+    if (b.has("cells")) {
+      const json& v = b["cells"];
+      const Where at = b.at().key("cells");
+      if (!v.is_array() || v.size() != 3) at.fail("expected an array of 3 integers, got " + describe(v));
+      for (std::size_t i = 0; i < 3; ++i) m.cells[i] = read_integer(v[i], at.index(i), 1);
+    }
+  } else {
+    m.kind = r.has("file") ? MeshSpec::Kind::file : MeshSpec::Kind::surface;
+    const char* key = r.has("file") ? "file" : "surface";
+    r.string(key, m.path);
+    m.path = resolve(base_dir, m.path);
+  }
+  // The meshing options mean nothing for a given mesh, so they are errors
+  // there rather than ignored.
+  for (const char* option : {"cell_size", "facet_size", "facet_distance", "seed"})
+    if (m.kind != MeshSpec::Kind::surface && r.has(option))
+      r.at().key(option).fail("applies only to \"surface\"");
+  if (m.kind == MeshSpec::Kind::surface) {
+    r.require("cell_size");
+    r.number("cell_size", m.cell_size, positive);
+    r.number("facet_size", m.facet_size, positive);
+    r.number("facet_distance", m.facet_distance, positive);
+    r.integer("seed", m.seed, 0);
+  }
+  return m;
+}
+
+MaterialSpec read_material(const Reader& r) {
+  r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "corotation", "regions"});
+  r.require("model");
+  MaterialSpec m;
+  r.choice("model", m.model, kModels);
+  if (m.model != Model::corotational && r.has("corotation"))
+    r.at().key("corotation").fail("applies only to model 'corotational'");
+  r.choice("corotation", m.corotation, kCorotations);
+  r.number("young", m.young, positive);
+  r.number("poisson", m.poisson, poisson_range);
+  r.number("density", m.density, positive);
+  r.number("inversion_threshold", m.inversion_threshold, unit_half_open);
+  for (const Reader& e : r.objects("regions")) {
+    e.allow_only({"box", "young", "poisson", "density"});
+    MaterialRegion region;
+    region.box = read_box(e);
+    e.number("young", region.young, positive);
+    e.number("poisson", region.poisson, poisson_range);
+    e.number("density", region.density, positive);
+    m.regions.push_back(region);
+  }
+  return m;
+}
+
+std::array<bool, 3> read_components(const json& v, const Where& at) {
+  const std::string s = read_string(v, at);
+  const std::string axes = "xyz";
+  std::array<bool, 3> on = {false, false, false};
+  for (char ch : s) {
+    const auto c = axes.find(ch);
+    if (c == std::string::npos)
+      at.fail(std::string("unknown component '") + ch + "' (expected letters from \"xyz\")");
+    if (on[c]) at.fail(std::string("repeats component '") + ch + "'");
+    on[c] = true;
+  }
+  return on;
+}
+
+void read_initial(const Reader& r, InitialSpec& initial) {
+  r.allow_only({"velocity", "scale"});
+  if (r.has("velocity")) {
+    const json& v = r["velocity"];
+    const Where at = r.at().key("velocity");
+    if (v.is_object()) {
+      const Reader w(v, at);
+      w.allow_only({"angular"});
+      w.require("angular");
+      initial.angular_velocity = read_vec3(w["angular"], at.key("angular"), any_number);
+    } else if (v.is_array()) {
+      initial.velocity = read_vec3(v, at, any_number);
+    } else {
+      at.fail("expected an array of 3 numbers or {\"angular\": [3 numbers]}, got " + describe(v));
+    }
+  }
+  r.vec3("scale", initial.scale, non_zero);
+}
+
+IntegratorSpec read_integrator(const Reader& r) {
+  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rtol", "atol",
+                "max_order", "table", "max_step", "tangent", "linear_solver"});
+  r.require("method");
+  IntegratorSpec s;
+  r.choice("method", s.method, kMethods);
+  for (const std::string& key : r.keys())
+    if (!applies_to(s.method, key))
+      r.at().key(key).fail("does not apply to method '" + name_of(kMethods, s.method) + "'");
+  r.number("dt", s.dt, positive);
+  r.choice("newton", s.newton, kNewton);
+  r.number("tol", s.tol, positive);
+  r.integer("max_newton_iterations", s.max_newton_iterations, 1);
+  r.number("rtol", s.rtol, positive);
+  r.number("atol", s.atol, positive);
+  r.integer("max_order", s.max_order, 1, 5);
+  r.string("table", s.table);
+  r.number("max_step", s.max_step, non_negative);
+  r.choice("tangent", s.tangent, kTangents);
+  r.choice("linear_solver", s.linear_solver, kLinearSolvers);
+  return s;
+}
+
+std::vector<ProbeSpec> read_probes(const Reader& top) {
+  std::vector<ProbeSpec> probes;
+  for (const Reader& e : top.objects("probes")) {
+    e.allow_only({"name", "point"});
+    e.require("name");
+    e.require("point");
+    ProbeSpec p;
+    e.string("name", p.name);
+    // Names become CSV fields and may become file names: keep them plain.
+    const bool plain = std::all_of(p.name.begin(), p.name.end(), [](unsigned char c) {
+      return std::isalnum(c) || c == '_' || c == '.' || c == '-';
+    });
+    if (!plain)
+      e.at().key("name").fail("must contain only letters, digits, '_', '.', '-', got " + json(p.name).dump());
+    for (const ProbeSpec& q : probes)
+      if (q.name == p.name) e.at().key("name").fail("duplicate probe name " + json(p.name).dump());
+    e.vec3("point", p.point);
+    probes.push_back(p);
+  }
+  return probes;
+}
+
+Scene read_scene(const json& root, const std::string& source, const std::string& base_dir) {
+  const Reader top(root, Where(source, ""));
+  top.allow_only({"mesh", "degree", "material", "damping", "gravity", "fixed", "loads", "initial",
+                  "integrator", "time", "probes", "output"});
+  Scene s;
+  s.source = source;
+  top.require("mesh");
+  s.mesh = read_mesh(top.object("mesh"), base_dir);
+  top.integer("degree", s.degree, 1, 2);
+  if (top.has("material")) s.material = read_material(top.object("material"));
+  if (top.has("damping")) {
+    const Reader d = top.object("damping");
+    d.allow_only({"mass", "stiffness"});
+    d.number("mass", s.damping_mass, non_negative);
+    d.number("stiffness", s.damping_stiffness, non_negative);
+  }
+  top.vec3("gravity", s.gravity);
+  for (const Reader& e : top.objects("fixed")) {
+    e.allow_only({"box", "components"});
+    FixedSpec f;
+    f.box = read_box(e);
+    if (e.has("components")) f.components = read_components(e["components"], e.at().key("components"));
+    s.fixed.push_back(f);
+  }
+  for (const Reader& e : top.objects("loads")) {
+    e.allow_only({"box", "total_force"});
+    LoadSpec l;
+    l.box = read_box(e);
+    e.require("total_force");
+    e.vec3("total_force", l.total_force);
+    s.loads.push_back(l);
+  }
+  if (top.has("initial")) read_initial(top.object("initial"), s.initial);
+  if (top.has("integrator")) {
+    const Reader in = top.object("integrator");
+    s.integrator = read_integrator(in);
+    // The projection clamps a symmetric Hessian; the paper force has none.
+    if (s.integrator.tangent == IntegratorSpec::Tangent::projected &&
+        (s.material.model != Model::corotational || s.material.corotation == MaterialSpec::Corotation::paper))
+      in.at().key("tangent").fail("'projected' needs material.model 'corotational' with corotation 'consistent'");
+  }
+  if (top.has("time")) {
+    const Reader t = top.object("time");
+    t.allow_only({"end", "output_every"});
+    t.number("end", s.time.end, positive);
+    t.number("output_every", s.time.output_every, positive);
+    if (s.time.output_every > s.time.end)
+      t.at().key("output_every").fail("must be <= time.end (" + format_number(s.time.end) + "), got " +
+                                      format_number(s.time.output_every));
+  }
+  s.probes = read_probes(top);
+  if (top.has("output")) {
+    const Reader o = top.object("output");
+    o.allow_only({"vtu"});
+    o.boolean("vtu", s.output.vtu);
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// JSON text and overrides
+
+// nlohmann reports a byte offset; users want line:column. Columns count
+// characters, not bytes (UTF-8 continuation bytes are skipped).
+std::string line_col(const std::string& text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < offset; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      col = 1;
+    } else if ((c & 0xC0) != 0x80) {
+      ++col;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(col);
+}
+
+json parse_json(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Keep nlohmann's reason but drop its "[json.exception...] parse error
+    // at line L, column C: " prefix, whose position is given our way.
+    std::string reason = e.what();
+    const auto colon = reason.find(": ", reason.find("parse error"));
+    if (colon != std::string::npos) reason = reason.substr(colon + 2);
+    throw std::runtime_error(source + ":" + line_col(text, e.byte == 0 ? 0 : e.byte - 1) +
+                             ": invalid JSON: " + reason);
+  } catch (const json::exception& e) {
+    // Number overflow (out_of_range.406: "number overflow parsing '1e999'")
+    // carries no position; find the literal in the text instead.
+    std::string reason = e.what();
+    const auto bracket = reason.find("] ");
+    if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
+    std::string where;
+    const auto q = reason.find('\'');
+    if (q != std::string::npos) {
+      const std::string literal = reason.substr(q + 1, reason.rfind('\'') - q - 1);
+      const auto at = text.find(literal);
+      if (!literal.empty() && at != std::string::npos) where = ":" + line_col(text, at);
+    }
+    throw std::runtime_error(source + where + ": invalid JSON: " + reason);
+  }
+}
+
+// One step of a key path: an object key or an array index.
+struct PathStep {
+  std::string key;  // empty for an index
+  std::size_t index = 0;
+};
+
+// `a.b[2].c` -> a, b, [2], c. Returns false on malformed paths.
+bool split_key_path(const std::string& path, std::vector<PathStep>& steps) {
+  std::size_t i = 0;
+  while (true) {
+    const std::size_t start = i;
+    while (i < path.size() && path[i] != '.' && path[i] != '[' && path[i] != ']') ++i;
+    if (i == start) return false;
+    steps.push_back({path.substr(start, i - start), 0});
+    while (i < path.size() && path[i] == '[') {
+      const std::size_t digits = ++i;
+      while (i < path.size() && std::isdigit(static_cast<unsigned char>(path[i]))) ++i;
+      if (i == digits || i - digits > 9 || i == path.size() || path[i] != ']') return false;
+      steps.push_back({"", std::stoul(path.substr(digits, i - digits))});
+      ++i;
+    }
+    if (i == path.size()) return true;
+    if (path[i] != '.') return false;
+    ++i;
+  }
+}
+
+void apply_override(json& root, const std::string& text) {
+  const auto fail = [&](const std::string& problem) {
+    throw std::runtime_error("--set '" + text + "': " + problem);
+  };
+  const auto eq = text.find('=');
+  std::vector<PathStep> steps;
+  if (eq == std::string::npos || !split_key_path(text.substr(0, eq), steps))
+    fail("expected key.path=value");
+  // A value that is not JSON is a string, so `material.model=linear` needs no
+  // shell-escaped quotes. Literals that overflow a double also become strings
+  // and are then rejected by validation.
+  const std::string value_text = text.substr(eq + 1);
+  json value = json::parse(value_text, nullptr, /*allow_exceptions=*/false);
+  if (value.is_discarded()) value = value_text;
+
+  json* node = &root;
+  std::string walked;
+  for (const PathStep& step : steps) {
+    if (!step.key.empty()) {
+      if (node->is_null()) *node = json::object();
+      if (!node->is_object()) fail(walked + " is not an object");
+      node = &(*node)[step.key];
+      walked += (walked.empty() ? "" : ".") + step.key;
+    } else {
+      if (node->is_null()) *node = json::array();
+      if (!node->is_array()) fail(walked + " is not an array");
+      // Appending one element is allowed so that `probes[0].name=...` works
+      // on a scene without probes; anything further is surely a typo.
+      if (step.index > node->size())
+        fail(walked + "[" + std::to_string(step.index) + "]: index out of range (" + walked +
+             " has " + std::to_string(node->size()) + " elements)");
+      if (step.index == node->size()) node->push_back(nullptr);
+      node = &(*node)[step.index];
+      walked += "[" + std::to_string(step.index) + "]";
+    }
+  }
+  *node = std::move(value);
+}
+
+[[noreturn]] void unsupported(const Scene& scene, const std::string& key, const std::string& what) {
+  throw std::runtime_error(scene.source + ": " + key + ": " + what + " is not supported yet");
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& json_text, const std::string& source,
+                  const std::string& base_dir, const std::vector<std::string>& overrides) {
+  json root = parse_json(json_text, source);
+  // Checked before the overrides so that they never meet a non-object root.
+  if (!root.is_object()) Where(source, "").fail("expected a JSON object at the top level, got " + describe(root));
+  for (const std::string& o : overrides) apply_override(root, o);
+  return read_scene(root, source, base_dir);
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  std::ifstream in;
+  // A directory opens as a stream on Linux but reads nothing.
+  if (!fs::is_directory(path, ec)) in.open(path, std::ios::binary);
+  if (!in.is_open()) throw std::runtime_error(path + ": cannot open scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path + ": cannot open scene file");
+  return parse_scene(text.str(), path, fs::path(path).parent_path().string(), overrides);
+}
+
+// What this build cannot run yet. One line per missing feature: delete the
+// line when the feature lands.
+void check_supported(const Scene& s) {
+  const IntegratorSpec& in = s.integrator;
+  if (in.method != Method::static_solve) return;
+  if (s.material.model != Model::linear)
+    unsupported(s, "material.model", "a static solve with '" + name_of(kModels, s.material.model) + "'");
+  // What only a time-dependent run uses is an error rather than ignored.
+  const auto not_static = [&](const std::string& key) {
+    throw std::runtime_error(s.source + ": " + key + ": does not apply to method 'static'");
+  };
+  if (s.damping_mass != 0) not_static("damping.mass");
+  if (s.damping_stiffness != 0) not_static("damping.stiffness");
+  const auto& angular = s.initial.angular_velocity;
+  if (!s.initial.velocity.isZero(0) || (angular && !angular->isZero(0))) not_static("initial.velocity");
+  if (s.initial.scale != Eigen::Vector3d::Ones()) not_static("initial.scale");
+}
+
+}  // namespace bbfem

@@ -1,0 +1,116 @@
+// The JSON scene file of `bbfem run` (schema in the README): parsed into
+// plain structs and validated completely before any work starts.
+#pragma once
+
+#include <bbfem/fem/model_spec.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace bbfem {
+
+struct MeshSpec {
+  enum class Kind { box, file, surface } kind = Kind::box;
+  // box
+  Eigen::Vector3d size = Eigen::Vector3d(1, 0.1, 0.1);
+  std::array<int, 3> cells = {20, 2, 2};
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  // file or surface: absolute, or relative to the working directory (already
+  // resolved against the scene file's folder by the parser)
+  std::string path;
+  // surface meshing options (0 = let the mesher choose)
+  double cell_size = 0;
+  double facet_size = 0;
+  double facet_distance = 0;
+  int seed = 0;
+};
+
+struct ProbeSpec {
+  std::string name;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+};
+
+struct InitialSpec {
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> angular_velocity;  // {"angular": [...]}
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+};
+
+struct IntegratorSpec {
+  enum class Method { static_solve, implicit_euler, ida, arkode } method = Method::static_solve;
+  // implicit-euler
+  double dt = 1e-3;
+  enum class Newton { linearized, full } newton = Newton::linearized;
+  double tol = 1e-8;
+  int max_newton_iterations = 20;
+  // ida / arkode
+  double rtol = 1e-6;
+  double atol = 1e-9;
+  int max_order = 2;
+  std::string table = "ARKODE_ESDIRK436L2SA_6_3_4";
+  double max_step = 0;  // 0: no limit
+  // all nonlinear methods
+  enum class Tangent { warped, exact, projected } tangent = Tangent::exact;
+  // ida / arkode: how their 2n x 2n Newton systems are solved: condensed to
+  // the n x n effective matrix and solved by KLU (default), or SUNDIALS' KLU
+  // on the full 2n x 2n Jacobian (the reference).
+  enum class LinearSolver { klu, full2n } linear_solver = LinearSolver::klu;
+};
+
+struct TimeSpec {
+  double end = 1.0;
+  double output_every = 0.01;
+};
+
+struct OutputSpec {
+  bool vtu = false;
+};
+
+struct Scene {
+  std::string source;  // the scene file's path, for messages
+  MeshSpec mesh;
+  int degree = 2;
+  MaterialSpec material;
+  double damping_mass = 0;       // damping.mass (alpha of D = alpha M + beta K)
+  double damping_stiffness = 0;  // damping.stiffness (beta)
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+  std::vector<FixedSpec> fixed;
+  std::vector<LoadSpec> loads;
+  InitialSpec initial;
+  IntegratorSpec integrator;
+  TimeSpec time;
+  std::vector<ProbeSpec> probes;
+  OutputSpec output;
+};
+
+/// Reads and validates a scene file. `overrides` are `key.path=value`
+/// strings from the command line (`--set`), applied to the JSON before
+/// validation; a value is parsed as JSON, and taken as a string if that
+/// fails. Throws std::runtime_error with a message naming the file and the
+/// key (as a dotted path such as `material.young`) on any problem.
+///
+/// Messages are one line:
+///   `<source>: <key path>: <problem>`    e.g. `a.json: fixed[1].components: ...`
+///   `<source>:<line>:<col>: invalid JSON: <reason>`
+///   `<source>: cannot open scene file`
+///   `--set '<text>': <problem>`          (a malformed override; no file named)
+/// Key paths use `.` for members and `[N]` for array elements, as in --set.
+/// Relative mesh paths are resolved against the scene file's folder and
+/// lexically normalized; the mesh file itself is not opened here.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// The same from JSON text; `source` names it in messages and relative mesh
+/// paths resolve against `base_dir`.
+Scene parse_scene(const std::string& json_text, const std::string& source,
+                  const std::string& base_dir, const std::vector<std::string>& overrides = {});
+
+/// Rejects what this build cannot do yet, naming the key ("... is not
+/// supported yet"). Kept apart from parsing so that the parser accepts the
+/// whole schema and the runner states what it lacks.
+void check_supported(const Scene& scene);
+
+}  // namespace bbfem
