@@ -4,13 +4,14 @@ add_executable(bbfem_cli
   bbfem/scene_setup.cpp
   bbfem/run_static.cpp
   bbfem/run_dynamic.cpp
+  bbfem/integrator_setup.cpp
   bbfem/divergence_check.cpp
   bbfem/compare.cpp
   bbfem/svg_plot.cpp
   bbfem/outputs.cpp
   bbfem/mesh_commands.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
-target_link_libraries(bbfem_cli PRIVATE bbfem::integrators bbfem::scene bbfem::meshing)
+target_link_libraries(bbfem_cli PRIVATE bbfem::integrators bbfem::scene bbfem::meshing nlohmann_json::nlohmann_json)
 target_compile_options(bbfem_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 install(TARGETS bbfem_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -9,7 +9,7 @@ file(GLOB BBFEM_INTEGRATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 add_library(bbfem_integrators ${BBFEM_INTEGRATOR_SOURCES})
 add_library(bbfem::integrators ALIAS bbfem_integrators)
 set_target_properties(bbfem_integrators PROPERTIES EXPORT_NAME integrators POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem nlohmann_json::nlohmann_json PRIVATE
+target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem PRIVATE
   SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse
   SUNDIALS::sunlinsolklu SUNDIALS::sunnonlinsolnewton)
 target_compile_options(bbfem_integrators PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -1,107 +1,173 @@
 #include <bbfem/integrators/implicit_euler.hpp>
 
+#include <bbfem/util/error.hpp>
 #include <bbfem/util/timer.hpp>
 
 #include <cmath>
 #include <sstream>
-#include <stdexcept>
 
 namespace bbfem {
 
-ImplicitEuler::ImplicitEuler(MechanicalSystem& system, LinearSolver& solver, const ImplicitEulerOptions& options)
-    : system_(system), solver_(solver), options_(options) {
-  if (!(options.dt > 0)) throw std::invalid_argument("implicit Euler: dt must be > 0");
-  if (!(options.tol > 0)) throw std::invalid_argument("implicit Euler: tol must be > 0");
-  if (options.max_iterations < 1) throw std::invalid_argument("implicit Euler: max_iterations must be >= 1");
-  solver_.analyze(system.model().pattern);
-}
+/// One step's g(w) = 0, w = v+, for the shared Newton solver.
+class ImplicitEuler::StepProblem final : public NewtonProblem {
+ public:
+  StepProblem(MechanicalSystem& system, LinearSolver& solver, ImplicitEulerStats& stats, double h)
+      : system_(system), solver_(solver), stats_(stats), h_(h) {}
 
-void ImplicitEuler::factor_effective_matrix(const Eigen::VectorXd& u) {
-  const double h = options_.dt;
-  // A linear material's K never changes: M + h D + h^2 K is factored once.
-  if (system_.is_linear() && factored_once_) {
-    system_.internal_force(u, f_);
-    return;
+  /// The step starts at (u, v).
+  void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+    u_ = &u;
+    v_ = &v;
   }
-  system_.internal_force_and_tangent(u, f_, K_);
-  system_.effective_matrix(1.0, h, h * h, K_, A_);
-  Timer t;
-  solver_.factor(A_);
-  stats_.seconds_factorization += t.seconds();
-  ++stats_.linear_setups;
-  factored_once_ = true;
+
+  void residual(const Eigen::VectorXd& w, Eigen::VectorXd& g) override {
+    u_new_ = *u_ + h_ * w;
+    system_.internal_force(u_new_, f_);
+    assemble_residual(w, g);
+  }
+
+  void setup(const Eigen::VectorXd& w, Eigen::VectorXd* g) override {
+    u_new_ = *u_ + h_ * w;
+    // A linear material's K never changes: M + h D + h^2 K is factored once.
+    if (system_.is_linear() && factored_) {
+      if (g) {
+        system_.internal_force(u_new_, f_);
+        assemble_residual(w, *g);
+      }
+      return;
+    }
+    system_.internal_force_and_tangent(u_new_, f_, K_);
+    if (g) assemble_residual(w, *g);
+    system_.effective_matrix(1.0, h_, h_ * h_, K_, A_);
+    Timer t;
+    solver_.factor(A_);
+    stats_.seconds_factorization += t.seconds();
+    ++stats_.linear_setups;
+    factored_ = true;
+  }
+
+  /// The incremental potential whose gradient is g,
+  ///   Pi(w) = 1/2 (w - v).M (w - v) + h/2 w.D w + E(u + h w) - h f_ext.w,
+  /// when there is one: a force that is the gradient of the elastic energy
+  /// (not the paper force) and a constant D (not a rotating one).
+  bool merit(const Eigen::VectorXd& w, double& value) override {
+    if (!system_.symmetric_tangent() || system_.damping_rotates()) return false;
+    u_new_ = *u_ + h_ * w;
+    const Eigen::VectorXd dw = w - *v_;
+    system_.mass().multiply(dw, work_);
+    value = 0.5 * dw.dot(work_) + system_.elastic_energy(u_new_) - h_ * system_.external_force().dot(w);
+    if (system_.has_damping()) {
+      system_.damping_force(u_new_, w, work_);
+      value += 0.5 * h_ * w.dot(work_);
+    }
+    return true;
+  }
+
+  void solve(Eigen::VectorXd& rhs) override {
+    Timer t;
+    solver_.solve(rhs);
+    stats_.seconds_solve += t.seconds();
+  }
+
+ private:
+  // g = M (w - v) + h (D(u+) w + f(u+) - f_ext), f(u+) in f_.
+  void assemble_residual(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
+    system_.mass().multiply(w - *v_, g);
+    system_.damping_force(u_new_, w, work_);
+    g += h_ * (work_ + f_ - system_.external_force());
+  }
+
+  MechanicalSystem& system_;
+  LinearSolver& solver_;
+  ImplicitEulerStats& stats_;
+  double h_;
+  const Eigen::VectorXd* u_ = nullptr;
+  const Eigen::VectorXd* v_ = nullptr;
+  Eigen::VectorXd u_new_, f_, work_;
+  CscMatrix K_, A_;
+  bool factored_ = false;
+};
+
+ImplicitEuler::ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOptions& options,
+                             std::unique_ptr<LinearSolver> solver)
+    : system_(system), options_(options), solver_(solver ? std::move(solver) : make_klu_solver()) {
+  if (!(options.dt > 0)) throw InputError("implicit Euler: dt must be > 0");
+  if (!(options.tol > 0)) throw InputError("implicit Euler: tol must be > 0");
+  if (options.max_iterations < 1) throw InputError("implicit Euler: max_iterations must be >= 1");
+  MatrixProperties properties;
+  properties.symmetric = system.symmetric_tangent();
+  solver_->analyze(system.model().pattern, properties);
+  problem_ = std::make_unique<StepProblem>(system_, *solver_, stats_, options.dt);
 }
 
-void ImplicitEuler::residual(const Eigen::VectorXd& u_new, const Eigen::VectorXd& v, const Eigen::VectorXd& w,
-                             Eigen::VectorXd& g) {
-  // g = M (w - v) + h (D(u+) w + f - f_ext), with f = f(u+) in f_, u+ = u + h w.
-  const double h = options_.dt;
-  system_.mass().multiply(w - v, g);
-  system_.damping_force(u_new, w, work_);
-  g += h * (work_ + f_ - system_.external_force());
-}
+ImplicitEuler::~ImplicitEuler() = default;
 
 void ImplicitEuler::step(Eigen::VectorXd& u, Eigen::VectorXd& v) {
-  const double h = options_.dt;
   // Newton on g(w) for w = v+, from w = 0 (u+ = u): its first iteration is
-  // the linearized scheme, where the step ends.
+  // the linearized scheme, where that variant stops.
+  NewtonOptions newton;
+  newton.tol = options_.tol;
+  newton.max_iterations = options_.max_iterations;
+  newton.single_iteration = !options_.full_newton;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
-  Eigen::VectorXd u_new = u, w_trial;
-  factor_effective_matrix(u_new);
-  residual(u_new, v, w, g_);
-  double gn = g_.norm();
-  const double g0 = gn;
-  stats_.last_residuals.assign(1, gn);
-  int iterations = 0;
-  for (;;) {
-    Timer t;
-    dv_ = -g_;
-    solver_.solve(dv_);
-    stats_.seconds_solve += t.seconds();
-    ++iterations;
-    ++stats_.newton_iterations;
-    if (!options_.full_newton) {
-      w += dv_;
-      u_new = u + h * w;
-      break;
-    }
-    // Backtracking on ||g|| keeps Newton from being thrown far off by the
-    // first iterations of violent steps (an inverted start): the full step
-    // is taken whenever it reduces the residual, so the quadratic
-    // convergence near the solution is untouched.
-    double alpha = 1;
-    for (int halvings = 0;; ++halvings) {
-      w_trial = w + alpha * dv_;
-      const Eigen::VectorXd u_trial = u + h * w_trial;
-      system_.internal_force(u_trial, f_);
-      residual(u_trial, v, w_trial, work2_);
-      const double trial = work2_.norm();
-      if ((std::isfinite(trial) && trial < (1 - 1e-4 * alpha) * gn) || halvings == kMaxHalvings) {
-        gn = trial;
-        break;
-      }
-      alpha *= 0.5;
-    }
-    w = w_trial;
-    u_new = u + h * w;
-    g_ = work2_;
-    stats_.last_residuals.push_back(gn);
-    if (!std::isfinite(gn)) throw std::runtime_error("implicit Euler: the Newton residual is not finite");
-    if (gn <= options_.tol * g0 || gn == 0) break;
-    if (iterations >= options_.max_iterations) {
-      ++stats_.convergence_failures;
-      std::ostringstream s;
-      s << "implicit Euler: Newton did not converge in " << options_.max_iterations
-        << " iterations (residual " << gn << ", initial " << g0 << ", tol " << options_.tol << ")";
-      throw std::runtime_error(s.str());
-    }
-    factor_effective_matrix(u_new);
+  problem_->begin(u, v);
+  NewtonResult result;
+  try {
+    result = solve_newton(*problem_, w, newton);
+  } catch (const Error& e) {
+    if (dynamic_cast<const InputError*>(&e)) throw;
+    ++stats_.convergence_failures;
+    stats_.newton_iterations += newton.max_iterations;
+    throw IntegrationError(std::string("implicit Euler: ") + e.what(), last_.t, summary());
   }
-  if (!u_new.allFinite() || !w.allFinite()) throw std::runtime_error("implicit Euler: the state is not finite");
+  stats_.newton_iterations += result.iterations;
+  stats_.last_residuals = std::move(result.residuals);
+  const Eigen::VectorXd u_new = u + options_.dt * w;
+  if (!u_new.allFinite() || !w.allFinite())
+    throw IntegrationError("implicit Euler: the state is not finite", last_.t, summary());
   u = u_new;
   v = w;
   ++stats_.steps;
-  stats_.iterations_per_step.push_back(iterations);
+  stats_.iterations_per_step.push_back(result.iterations);
+  if (system_.has_damping()) dissipated_ += options_.dt * system_.dissipation_power(u, v);
+}
+
+void ImplicitEuler::step_to(State& state, double t_out) {
+  const bool continues = started_ && state.t == last_.t && state.u.size() == last_.u.size() &&
+                         state.u == last_.u && state.v == last_.v;
+  if (!continues) {
+    if (started_) ++restarts_;
+    started_ = true;
+    t_start_ = state.t;
+    steps_since_start_ = 0;
+  }
+  if (state.u.size() != system_.size() || state.v.size() != system_.size())
+    throw InputError("implicit Euler: the state has " + std::to_string(state.u.size()) + " / " +
+                     std::to_string(state.v.size()) + " entries, the system " + std::to_string(system_.size()));
+  const double h = options_.dt;
+  while (t_start_ + steps_since_start_ * h < t_out - 1e-3 * h) {
+    last_.t = t_start_ + steps_since_start_ * h;  // for messages if the step fails
+    step(state.u, state.v);
+    ++steps_since_start_;
+    state.t = t_start_ + steps_since_start_ * h;
+  }
+  last_ = state;
+}
+
+IntegratorSummary ImplicitEuler::summary() const {
+  IntegratorSummary s;
+  s.steps = stats_.steps;
+  s.newton_iterations = stats_.newton_iterations;
+  s.jacobian_evaluations = stats_.linear_setups;
+  s.linear_setups = stats_.linear_setups;
+  s.linear_iterations = solver_->stats().iterations;
+  s.convergence_failures = stats_.convergence_failures;
+  s.restarts = restarts_;
+  s.last_step = options_.dt;
+  s.last_order = 1;
+  s.seconds_factorization = stats_.seconds_factorization;
+  s.seconds_solve = stats_.seconds_solve;
+  return s;
 }
 
 }  // namespace bbfem

@@ -7,25 +7,39 @@
 // after Baraff & Witkin 1998): with K = K(u) at the start of the step,
 //   (M + h D + h^2 K) dv = h (f_ext - f(u) - D v) - h^2 K v.
 // It is exactly the first Newton iteration of `full` started from u+ = u,
-// which `full` then continues, refreshing the rotations, force and tangent
-// at every iteration, until ||g|| <= tol ||g_0||, with a backtracking line
-// search on ||g||.
+// which `full` then continues with the shared Newton solver (newton.hpp),
+// refreshing the rotations, force and tangent at every iteration, until
+// ||g|| <= tol ||g_0||, with a backtracking line search on ||g||.
+//
+// Time: step_to takes fixed steps of size dt from the state's time; an
+// output time that is not a multiple of dt is reached by the first step
+// that passes it (within a thousandth of a step), so the step sequence
+// never depends on the output times. Steps are counted from the time of
+// the latest (re)start, so no round-off accumulates in t.
+//
+// Dissipation: the scheme's discrete energy balance charges the physical
+// damping h v+ . D(u+) v+ per step (the right-endpoint rule the scheme
+// itself applies), which dissipated() sums; backward Euler's numerical
+// dissipation is not in it.
 #pragma once
 
-#include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/integrators/time_integrator.hpp>
+#include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/linalg/newton.hpp>
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <vector>
 
 namespace bbfem {
 
 struct ImplicitEulerOptions {
-  double dt = 1e-3;
-  bool full_newton = false;
-  double tol = 1e-8;           // relative reduction of the Newton residual
-  int max_iterations = 20;
+  double dt = 1e-3;            // > 0
+  bool full_newton = false;    // false: the linearized one-solve scheme
+  double tol = 1e-8;           // relative reduction of the Newton residual (full)
+  int max_iterations = 20;     // Newton iterations per step (full)
 };
 
 struct ImplicitEulerStats {
@@ -40,33 +54,47 @@ struct ImplicitEulerStats {
   double seconds_factorization = 0, seconds_solve = 0;
 };
 
-class ImplicitEuler {
+class ImplicitEuler final : public TimeIntegrator {
  public:
-  /// The system and solver must outlive the integrator. The solver analyses
-  /// the model's pattern once here.
-  ImplicitEuler(MechanicalSystem& system, LinearSolver& solver, const ImplicitEulerOptions& options);
+  /// The system must outlive the integrator (a temporary is refused);
+  /// `solver` (nullptr: KLU) is owned and analyses the model's pattern
+  /// here. Throws InputError for invalid options.
+  ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOptions& options,
+                std::unique_ptr<LinearSolver> solver = nullptr);
+  ImplicitEuler(MechanicalSystem&& system, const ImplicitEulerOptions& options,
+                std::unique_ptr<LinearSolver> solver = nullptr) = delete;
+  ~ImplicitEuler() override;
 
-  /// Advances (u, v) by one step of size options.dt. Throws
-  /// std::runtime_error when full Newton does not converge, or the state
-  /// stops being finite.
+  std::string method() const override { return "implicit-euler"; }
+  void step_to(State& state, double t_out) override;
+  double dissipated() const override { return dissipated_; }
+  IntegratorSummary summary() const override;
+
+  /// Advances (u, v) by one step of size options.dt (time is the caller's).
+  /// Throws IntegrationError when full Newton does not converge or the
+  /// state stops being finite.
   void step(Eigen::VectorXd& u, Eigen::VectorXd& v);
 
   const ImplicitEulerStats& stats() const { return stats_; }
   const ImplicitEulerOptions& options() const { return options_; }
+  const LinearSolver* linear_solver() const override { return solver_.get(); }
 
  private:
-  void factor_effective_matrix(const Eigen::VectorXd& u);
-  void residual(const Eigen::VectorXd& u_new, const Eigen::VectorXd& v, const Eigen::VectorXd& w, Eigen::VectorXd& g);
-
-  static constexpr int kMaxHalvings = 6;
+  class StepProblem;
 
   MechanicalSystem& system_;
-  LinearSolver& solver_;
   ImplicitEulerOptions options_;
+  std::unique_ptr<LinearSolver> solver_;
+  std::unique_ptr<StepProblem> problem_;
   ImplicitEulerStats stats_;
-  CscMatrix K_, A_;
-  Eigen::VectorXd f_, g_, dv_, work_, work2_;
-  bool factored_once_ = false;
+  double dissipated_ = 0;
+  // Where step_to's clock stands: the last state it returned, and the time
+  // and step count since the latest (re)start.
+  State last_;
+  double t_start_ = 0;
+  long steps_since_start_ = 0;
+  long restarts_ = 0;
+  bool started_ = false;
 };
 
 }  // namespace bbfem

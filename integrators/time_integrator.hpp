@@ -85,6 +85,9 @@ class TimeIntegrator {
   /// accuracy (0 without damping).
   virtual double dissipated() const = 0;
   virtual IntegratorSummary summary() const = 0;
+  /// The bbfem solver of the effective matrix (for its statistics), or
+  /// null when SUNDIALS' own solver does the Newton solves (full2n).
+  virtual const LinearSolver* linear_solver() const = 0;
 
   /// A method's state beyond (t, u, v) that a checkpoint must keep for a
   /// bitwise continuation (empty for implicit Euler, IDA and ARKODE: the
@@ -98,8 +101,8 @@ class TimeIntegrator {
 /// integrator; returning false stops integrate() there.
 using Observer = std::function<bool(const State& state, const TimeIntegrator& integrator)>;
 
-/// Output times t0 + k * every up to t_end, the last one t_end itself (a
-/// final partial interval is kept when it is longer than 1e-9 * every).
+/// Output times t0 + k * every, k = 1, 2, ..., ceil((t_end - t0) / every)
+/// (less 1e-9 intervals of slack), the last one clipped to t_end.
 std::vector<double> output_times(double t0, double t_end, double every);
 
 /// Calls observer(state) at state.t, then steps to each of `times`

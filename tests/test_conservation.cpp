@@ -25,7 +25,7 @@
 // sqrt(rho / E) when no other force sets a time), so 2 s of it is the first
 // 0.2 s of the stiffer bar.
 #include "model_fixtures.hpp"
-#include <bbfem/integrators/stepper.hpp>
+#include <bbfem/integrators/make_integrator.hpp>
 #include <bbfem/util/timer.hpp>
 
 #include <Eigen/Cholesky>
@@ -80,17 +80,24 @@ Material corotational(CorotationForce force, double damping_stiffness = 0) {
   return m;
 }
 
-IntegratorSpec integrator(IntegratorSpec::Method method, double rtol) {
-  IntegratorSpec s;
-  s.method = method;
-  s.rtol = rtol;
-  s.atol = 1e-3 * rtol;  // 1e-9 at rtol 1e-6
-  return s;
+enum class Method { ida, arkode };
+constexpr Method kIda = Method::ida, kArkode = Method::arkode;
+
+IntegratorOptions integrator(Method method, double rtol) {
+  const double atol = 1e-3 * rtol;  // 1e-9 at rtol 1e-6
+  if (method == kIda) {
+    IdaOptions o;
+    o.rtol = rtol;
+    o.atol = atol;
+    return o;
+  }
+  ArkodeOptions o;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
 }
 
-constexpr IntegratorSpec::Method kIda = IntegratorSpec::Method::ida, kArkode = IntegratorSpec::Method::arkode;
-
-std::string name(IntegratorSpec::Method m, double rtol) {
+std::string name(Method m, double rtol) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%s rtol %.0e", m == kIda ? "IDA" : "ARKODE", rtol);
   return buffer;
@@ -103,18 +110,17 @@ struct Drift {
   double linear = 0;      // max_t |p(t) - p(0)| / max_t sqrt(2 m T_kin(t))
   double angular = 0;     // max_t |L(t) - L(0)| / |L(0)| (absolute when L(0) = 0)
   double energy_start = 0, kinetic_end = 0, elastic_end = 0, angular_start = 0;
-  StepperStatus status;
+  IntegratorSummary status;
   long singular_rotations = 0;
   double seconds = 0;
 };
 
-Drift run(const FreeBar& bar, const Material& material, const IntegratorSpec& spec,
+Drift run(const FreeBar& bar, const Material& material, const IntegratorOptions& spec,
           const Eigen::VectorXd& u0, const Eigen::VectorXd& v0, double end) {
   Timer timer;
   MechanicalSystem system(testing::with_material(bar.model, MaterialSpec::Model::corotational, material.force),
                           material.options, Eigen::VectorXd::Zero(bar.model.num_free()));
-  auto klu = make_klu_solver();
-  auto stepper = make_stepper(spec, system, *klu, u0, v0);
+  auto stepper = make_integrator(spec, system);
   const auto energy = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
     return system.kinetic_energy(v) + system.elastic_energy(u);
   };
@@ -124,10 +130,11 @@ Drift run(const FreeBar& bar, const Material& material, const IntegratorSpec& sp
   d.angular_start = m0.angular.norm();
   const double angular_scale = d.angular_start > 0 ? d.angular_start : 1.0;
   double momentum_scale = std::sqrt(2 * bar.mass * system.kinetic_energy(v0)), worst_linear = 0;
-  Eigen::VectorXd u, v;
+  State state{0.0, u0, v0};
+  const Eigen::VectorXd &u = state.u, &v = state.v;
   const int samples = static_cast<int>(std::round(end / 0.01));
   for (int i = 1; i <= samples; ++i) {
-    stepper->advance_to(end * i / samples, u, v);
+    stepper->step_to(state, end * i / samples);
     const MechanicalSystem::Momentum m = system.momentum(u, v);
     const double H = energy(u, v);
     d.energy = std::max(d.energy, std::abs(H - d.energy_start) / d.energy_start);
@@ -139,7 +146,7 @@ Drift run(const FreeBar& bar, const Material& material, const IntegratorSpec& sp
   d.linear = worst_linear / momentum_scale;
   d.kinetic_end = system.kinetic_energy(v);
   d.elastic_end = system.elastic_energy(u);
-  d.status = stepper->status();
+  d.status = stepper->summary();
   d.singular_rotations = system.counters().singular_rotations;
   d.seconds = timer.seconds();
   return d;

@@ -64,8 +64,7 @@ TEST(ImplicitEuler, LinearizedIsEquation2111AndTheFirstFullNewtonIteration) {
   K.multiply(v0, Kv);
   const Eigen::VectorXd dv = A.to_dense().lu().solve(h * (s.external_force() - f) - h * h * Kv);
 
-  auto klu = make_klu_solver();
-  ImplicitEuler lin(s, *klu, {h, false, 1e-8, 20});
+  ImplicitEuler lin(s, {h, false, 1e-8, 20});
   Eigen::VectorXd u1 = u0, v1 = v0;
   lin.step(u1, v1);
   EXPECT_LT((v1 - (v0 + dv)).norm(), 1e-10 * dv.norm());
@@ -74,8 +73,7 @@ TEST(ImplicitEuler, LinearizedIsEquation2111AndTheFirstFullNewtonIteration) {
   // Full Newton stopped after its first iteration (tol just under 1) takes
   // the same step (its line search accepts the full step when the residual
   // decreases, as it does here).
-  auto klu2 = make_klu_solver();
-  ImplicitEuler full(s, *klu2, {h, true, 0.999, 20});
+  ImplicitEuler full(s, {h, true, 0.999, 20});
   Eigen::VectorXd u2 = u0, v2 = v0;
   full.step(u2, v2);
   ASSERT_EQ(full.stats().iterations_per_step.back(), 1);
@@ -86,8 +84,7 @@ TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
   for (bool exact : {true, false}) {
     Cantilever c;
     MechanicalSystem s(c.model, corotational(exact), c.gravity);
-    auto klu = make_klu_solver();
-    ImplicitEuler euler(s, *klu, {0.01, true, 1e-12, 30});
+    ImplicitEuler euler(s, {0.01, true, 1e-12, 30});
     Eigen::VectorXd u = Eigen::VectorXd::Zero(s.size()), v = u;
     for (int k = 0; k < 10; ++k) euler.step(u, v);
     const std::vector<double>& r = euler.stats().last_residuals;
@@ -145,8 +142,7 @@ TEST_P(InversionRecovery, DampedCubeReturnsToItsRestShape) {
     u_full.segment<3>(3 * k) = Vec3(0, 0, (z_scale - 1) * r.z());
   }
   Eigen::VectorXd u = restrict_to_free(m, u_full), v = Eigen::VectorXd::Zero(m.num_free());
-  auto klu = make_klu_solver();
-  ImplicitEuler euler(s, *klu, {0.01, false, 1e-8, 20});
+  ImplicitEuler euler(s, {0.01, false, 1e-8, 20});
   std::vector<int> svd_per_step;
   const double e0 = shape_error(m, u);
   for (int step = 0; step < 400; ++step) {
@@ -177,8 +173,7 @@ TEST(ImplicitEuler, UndampedEnergyNeverIncreases) {
     u_full.segment<3>(3 * k) = Vec3(0.1 * X.x(), 0, 0.3 * (X.x() - 0.5) * (X.x() - 0.5));
   }
   Eigen::VectorXd u = restrict_to_free(m, u_full), v = Eigen::VectorXd::Zero(m.num_free());
-  auto klu = make_klu_solver();
-  ImplicitEuler euler(s, *klu, {0.005, true, 1e-10, 20});
+  ImplicitEuler euler(s, {0.005, true, 1e-10, 20});
   double previous = s.elastic_energy(u);
   const double e0 = previous;
   for (int step = 0; step < 200; ++step) {
@@ -206,8 +201,7 @@ TEST(ImplicitEuler, SpinningFreeBarKeepsItsLength) {
     const Eigen::VectorXd uf = expand_from_free(m, u);
     return ((m.mesh.vertices[10] + uf.segment<3>(30)) - (m.mesh.vertices[0] + uf.segment<3>(0))).norm();
   };
-  auto klu = make_klu_solver();
-  ImplicitEuler euler(s, *klu, {0.002, false, 1e-8, 20});
+  ImplicitEuler euler(s, {0.002, false, 1e-8, 20});
   double worst = 0, angle = 0;
   Vec3 previous_axis = Vec3::UnitX();
   for (int step = 0; step < 1500; ++step) {  // 3 s: about 3 turns less numerical damping

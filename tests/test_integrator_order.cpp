@@ -2,8 +2,8 @@
 // solution posed through the same MechanicalSystem (one free vibration mode
 // of a small linear mesh), and the first bending frequency of a cantilever
 // released under gravity against Euler-Bernoulli theory, with IDA and ARKODE.
-#include <bbfem/integrators/arkode_stepper.hpp>
-#include <bbfem/integrators/ida_stepper.hpp>
+#include <bbfem/integrators/arkode_integrator.hpp>
+#include <bbfem/integrators/ida_integrator.hpp>
 #include <bbfem/integrators/implicit_euler.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -81,8 +81,7 @@ double measure_order(const char* name, const Mode& mode, const Run& run, const s
 
 double implicit_euler_error(const Mode& m, int N) {
   MechanicalSystem s(m.model, MechanicalOptions{}, Eigen::VectorXd::Zero(m.model.num_free()));
-  auto klu = make_klu_solver();
-  ImplicitEuler euler(s, *klu, {m.period() / N, false, 1e-8, 20});
+  ImplicitEuler euler(s, {m.period() / N, false, 1e-8, 20});
   Eigen::VectorXd u = m.phi, v = Eigen::VectorXd::Zero(u.size());
   for (int k = 0; k < N; ++k) euler.step(u, v);
   return m.error(u, v);
@@ -93,10 +92,11 @@ double arkode_error(const Mode& m, int N, const std::string& table) {
   ArkodeOptions o;
   o.table = table;
   o.fixed_step = m.period() / N;
-  ArkodeStepper ark(s, o, m.phi, Eigen::VectorXd::Zero(m.phi.size()));
-  Eigen::VectorXd u, v;
-  ark.advance_to(m.period(), u, v);
-  const StepperStatus st = ark.status();
+  ArkodeIntegrator ark(s, o);
+  State state{0.0, m.phi, Eigen::VectorXd::Zero(m.phi.size())};
+  ark.step_to(state, m.period());
+  const Eigen::VectorXd &u = state.u, &v = state.v;
+  const IntegratorSummary st = ark.summary();
   EXPECT_NEAR(st.steps, N, 1) << "fixed steps expected";
   EXPECT_NEAR(st.last_step, o.fixed_step, 1e-12 * o.fixed_step);
   return m.error(u, v);
@@ -112,7 +112,6 @@ double arkode_error(const Mode& m, int N, const std::string& table) {
 /// order 1, which costs O(h^2) and so does not spoil order 2).
 double ida_error(const Mode& m, int N, int order) {
   MechanicalSystem s(m.model, MechanicalOptions{}, Eigen::VectorXd::Zero(m.model.num_free()));
-  auto klu = make_klu_solver();
   IdaOptions o;
   const double h = m.period() / N;
   o.max_order = order;
@@ -121,10 +120,11 @@ double ida_error(const Mode& m, int N, int order) {
   o.rtol = 1e6;
   o.atol = 1e6;
   o.jacobian_every_step = true;
-  IdaStepper ida(s, *klu, o, m.phi, Eigen::VectorXd::Zero(m.phi.size()));
-  Eigen::VectorXd u, v;
-  ida.advance_to(m.period(), u, v);
-  const StepperStatus st = ida.status();
+  IdaIntegrator ida(s, o);
+  State state{0.0, m.phi, Eigen::VectorXd::Zero(m.phi.size())};
+  ida.step_to(state, m.period());
+  const Eigen::VectorXd &u = state.u, &v = state.v;
+  const IntegratorSummary st = ida.summary();
   EXPECT_NEAR(st.steps, N, 1) << "fixed steps expected";
   EXPECT_NEAR(st.last_step, h, 1e-9 * h);
   EXPECT_EQ(st.last_order, order);
@@ -234,15 +234,18 @@ double crossing_frequency(const std::vector<double>& t, const std::vector<double
   return (crossings.size() - 1) / (2 * (crossings.back() - crossings.front()));
 }
 
-double cantilever_frequency(Stepper& stepper, const Cantilever& c, double end, double every, double* sag) {
+double cantilever_frequency(TimeIntegrator& integrator, const Cantilever& c, double end, double every,
+                            double* sag) {
   std::vector<double> t{0}, z{0};
-  Eigen::VectorXd u, v;
-  const int outputs = static_cast<int>(std::lround(end / every));
-  for (int k = 1; k <= outputs; ++k) {
-    stepper.advance_to(k * every, u, v);
-    t.push_back(k * every);
-    z.push_back(u[c.tip_dof]);
-  }
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(c.model.num_free());
+  State state{0.0, zero, zero};
+  integrate(integrator, state, output_times(0.0, end, every), [&](const State& s, const TimeIntegrator&) {
+    if (s.t > 0) {
+      t.push_back(s.t);
+      z.push_back(s.u[c.tip_dof]);
+    }
+    return true;
+  });
   *sag = *std::min_element(z.begin(), z.end());
   return crossing_frequency(t, z);
 }
@@ -253,7 +256,6 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
   const double f_eb = Cantilever::euler_bernoulli_f1(), f_h = c.discrete_f1();
   // About 3 periods: the crossings at T/4, 3T/4, ..., 13T/4.
   const double end = 3.3 / f_eb, every = 1e-3;
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(c.model.num_free());
   std::printf("cantilever: Euler-Bernoulli f1 = %.4f Hz, the mesh's f1 = %.4f Hz (%+.2f%%)\n", f_eb, f_h,
               100 * (f_h / f_eb - 1));
   // Tolerances sized for a frequency check. The sudden start excites every
@@ -261,7 +263,7 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
   // about 1e-5 m/s) make both integrators resolve those modes, at steps of
   // 1e-6..1e-5 s instead of 5e-4 (IDA) and 1e-2 s (ARKODE), which on the
   // 6000 x 6000 KLU factors would take minutes.
-  const auto report = [&](const char* name, double f, const StepperStatus& st, double sag) {
+  const auto report = [&](const char* name, double f, const IntegratorSummary& st, double sag) {
     std::printf("cantilever, %-7s f1 = %.4f Hz: %+.2f%% from Euler-Bernoulli, %+.2f%% from the mesh's; lowest tip "
                 "z %.3e m; %ld steps, %ld setups, %.2f s factorization, %.2f s solves\n",
                 name, f, 100 * (f / f_eb - 1), 100 * (f / f_h - 1), sag, st.steps, st.linear_setups,
@@ -272,22 +274,21 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
   double sag = 0;
   {
     MechanicalSystem s(c.model, MechanicalOptions{}, c.gravity);
-    auto klu = make_klu_solver();
     IdaOptions o;
     o.rtol = 1e-4;
     o.atol = 1e-5;
-    IdaStepper ida(s, *klu, o, zero, zero);
+    IdaIntegrator ida(s, o);
     const double f = cantilever_frequency(ida, c, end, every, &sag);
-    report("IDA:", f, ida.status(), sag);
+    report("IDA:", f, ida.summary(), sag);
   }
   {
     MechanicalSystem s(c.model, MechanicalOptions{}, c.gravity);
     ArkodeOptions o;
     o.rtol = 1e-3;
     o.atol = 1e-4;
-    ArkodeStepper ark(s, o, zero, zero);
+    ArkodeIntegrator ark(s, o);
     const double f = cantilever_frequency(ark, c, end, every, &sag);
-    report("ARKODE:", f, ark.status(), sag);
+    report("ARKODE:", f, ark.summary(), sag);
   }
 }
 

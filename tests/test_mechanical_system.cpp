@@ -3,6 +3,7 @@
 // effective matrix of the integrators.
 #include "model_fixtures.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -68,6 +69,48 @@ TEST_P(RigidMotion, CorotationalHasNoGhostForcesLinearDoes) {
   }
   EXPECT_EQ(corot.counters().rotation_updates, corot.counters().force_evaluations);
   EXPECT_EQ(linear.counters().rotation_updates, 0);
+}
+
+// Regression: the material is chosen once, in the MaterialSpec given to
+// make_model. A system built with default options from a corotational
+// model is corotational (a rigid rotation costs no force, and the element
+// rotations are refreshed), however the model reaches it: by value from a
+// temporary (which the system then owns: no dangling reference) or shared.
+TEST_P(RigidMotion, CorotationalMaterialChosenOnceGivesCorotationalForces) {
+  const int degree = GetParam();
+  const auto make = [&] {
+    return make_model(box_mesh(Vec3(1, 0.4, 0.3), {3, 2, 2}), degree, material(MaterialSpec::Model::corotational), {});
+  };
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(make().num_free());
+  MechanicalSystem owned(make(), MechanicalOptions{}, zero);
+  MechanicalSystem shared(std::make_shared<const Model>(make()), MechanicalOptions{}, zero);
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(1.2, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::VectorXd u = rigid_motion(owned.model(), Q, Vec3(0.3, -2, 5));
+  const Eigen::VectorXd stretch = rigid_motion(owned.model(), 1.01 * Eigen::Matrix3d::Identity(), Vec3::Zero());
+  for (MechanicalSystem* s : {&owned, &shared}) {
+    EXPECT_FALSE(s->is_linear());
+    EXPECT_TRUE(s->symmetric_tangent());
+    Eigen::VectorXd f_rigid, f_stretch;
+    s->internal_force(stretch, f_stretch);
+    s->internal_force(u, f_rigid);
+    ASSERT_GT(f_stretch.norm(), 0);
+    EXPECT_LT(f_rigid.norm(), 1e-10 * f_stretch.norm());
+    EXPECT_EQ(s->counters().rotation_updates, 2);
+  }
+}
+
+TEST(MechanicalSystem, RefusesInputItCannotUse) {
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 1, material(MaterialSpec::Model::corotational), {});
+  MechanicalOptions negative;
+  negative.damping_mass = -1;
+  EXPECT_THROW(MechanicalSystem(m, negative, Eigen::VectorXd::Zero(m.num_free())), InputError);
+  EXPECT_THROW(MechanicalSystem(m, MechanicalOptions{}, Eigen::VectorXd::Zero(3)), InputError);
+  MechanicalOptions projected;
+  projected.tangent = CorotationTangent::projected;
+  EXPECT_THROW(MechanicalSystem(testing::with_material(m, MaterialSpec::Model::corotational, CorotationForce::paper),
+                                projected, Eigen::VectorXd::Zero(m.num_free())),
+               InputError);
+  EXPECT_THROW(MechanicalSystem(std::shared_ptr<const Model>(), MechanicalOptions{}, Eigen::VectorXd()), InputError);
 }
 
 TEST_P(RigidMotion, TangentsAgainstFiniteDifferencesOfTheGlobalForce) {

@@ -1,5 +1,6 @@
 // Mesh statistics of `bbfem info`: dihedral angles, radius ratio, counts,
 // components, inverted and degenerate tets.
+#include <bbfem/util/error.hpp>
 #include <bbfem/mesh/mesh_quality.hpp>
 
 #include <gtest/gtest.h>
@@ -157,8 +158,8 @@ TEST(MeshQuality, FlatTetHasZeroRadiusRatio) {
 TEST(MeshQuality, RejectsIndicesOutOfRange) {
   TetMesh m = regular_tet();
   m.tets[0][2] = 7;
-  EXPECT_THROW(mesh_quality(m), std::invalid_argument);
-  EXPECT_THROW(mesh_quality(TetMesh{}), std::invalid_argument);
+  EXPECT_THROW(mesh_quality(m), InputError);
+  EXPECT_THROW(mesh_quality(TetMesh{}), InputError);
 }
 
 TEST(MeshQuality, PrintsOneLinePerStatistic) {

@@ -2,6 +2,7 @@
 // elimination, boundary faces and body forces.
 #include <bbfem/fem/boundary.hpp>
 #include <bbfem/fem/model.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +103,60 @@ TEST(Model, EmptyFixedRegionIsAnError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("s.json: fixed[1]"), std::string::npos) << e.what();
   }
+}
+
+/// The InputError make_model throws for this input (fails the test if none).
+std::string model_error(TetMesh mesh, int degree, const MaterialSpec& material,
+                        const std::vector<FixedSpec>& fixed = {}) {
+  try {
+    make_model(std::move(mesh), degree, material, fixed);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "make_model accepted the input";
+  return "";
+}
+
+TEST(Model, InvalidInputIsRefusedWithMessagesForACppCaller) {
+  const TetMesh box = box_mesh(Vec3(1, 1, 1), {1, 1, 1});
+  TetMesh unused = box;
+  unused.vertices.push_back(Vec3(9, 9, 9));
+  // The library no longer reaches KLU with a vertex no tet uses (a singular
+  // matrix, "klu_factor failed"): it names the vertex and the remedy.
+  EXPECT_EQ(model_error(unused, 2, MaterialSpec{}),
+            "make_model: mesh: 1 vertices are used by no tetrahedron (the first is vertex 8); drop them with "
+            "remove_unused_vertices()");
+  TetMesh out_of_range = box;
+  out_of_range.tets[2][1] = 42;
+  EXPECT_EQ(model_error(out_of_range, 2, MaterialSpec{}), "make_model: mesh: tetrahedron 2 names vertex 42 of 8");
+  EXPECT_EQ(model_error(TetMesh{}, 2, MaterialSpec{}), "make_model: mesh: has no tetrahedra");
+  EXPECT_EQ(model_error(box, 3, MaterialSpec{}), "make_model: degree: expected 1 or 2, got 3");
+  MaterialSpec soft;
+  soft.young = -1;
+  EXPECT_EQ(model_error(box, 2, soft).rfind("make_model: material.young: expected a positive Young's modulus", 0),
+            0u);
+  MaterialSpec region;
+  region.regions.push_back({Box{Vec3::Zero(), Vec3::Ones()}, std::nullopt, 0.5, std::nullopt});
+  EXPECT_EQ(model_error(box, 2, region).rfind("make_model: material.regions[0].poisson: expected a Poisson ratio", 0),
+            0u);
+  MaterialSpec threshold;
+  threshold.inversion_threshold = 1.5;
+  EXPECT_EQ(model_error(box, 2, threshold).rfind("make_model: material.inversion_threshold:", 0), 0u);
+  FixedSpec nowhere;
+  nowhere.box = {Vec3(5, 5, 5), Vec3(6, 6, 6)};
+  EXPECT_EQ(model_error(box, 2, MaterialSpec{}, {nowhere}),
+            "make_model: fixed[0]: the region contains no control point of the mesh");
+}
+
+TEST(Model, KeepsTheMaterialItWasBuiltWith) {
+  MaterialSpec mat;
+  mat.model = MaterialSpec::Model::corotational;
+  mat.corotation = CorotationForce::paper;
+  mat.inversion_threshold = 0.2;
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 1, mat, {});
+  EXPECT_EQ(m.material.model, MaterialSpec::Model::corotational);
+  EXPECT_EQ(m.material.corotation, CorotationForce::paper);
+  EXPECT_EQ(m.material.inversion_threshold, 0.2);
 }
 
 TEST(BoundaryFaces, BoxHasTwoTrianglesPerCellFace) {

@@ -150,6 +150,17 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(i.integrator.max_order, 5);
 }
 
+TEST(Scene, LinearSolverOfTheAdaptiveIntegrators) {
+  const auto solver_of = [](const std::string& integrator) {
+    return parse_scene(R"({"mesh": {"box": {}}, "material": {"model": "linear"}, "integrator": )" + integrator + "}",
+                       "a.json", "")
+        .integrator.linear_solver;
+  };
+  EXPECT_EQ(solver_of(R"({"method": "ida"})"), IntegratorSpec::LinearSolver::klu);
+  EXPECT_EQ(solver_of(R"({"method": "ida", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
+  EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
+}
+
 TEST(Scene, RelativeMeshPathsResolveAgainstTheSceneFolder) {
   const Scene s = load_scene(kData + "/scenes/mesh_file.json");
   EXPECT_EQ(s.mesh.kind, MeshSpec::Kind::file);
@@ -408,6 +419,10 @@ const Malformed kMalformed[] = {
     {"integrator_method_unknown", integrator("rk4", R"("dt": 1)"),
      R"(integrator.method: must be one of "static", "implicit-euler", "ida", "arkode", got string "rk4")"},
     {"integrator_dt_with_ida", integrator("ida", R"("dt": 0.1)"), "integrator.dt: does not apply to method 'ida'"},
+    {"integrator_linear_solver_name", integrator("arkode", R"("linear_solver": "lu")"),
+     R"(integrator.linear_solver: must be one of "klu", "full2n", got string "lu")"},
+    {"integrator_linear_solver_euler", integrator("implicit-euler", R"("linear_solver": "full2n")"),
+     "integrator.linear_solver: does not apply to method 'implicit-euler'"},
     {"integrator_rtol_with_static", integrator("static", R"("rtol": 1e-6)"),
      "integrator.rtol: does not apply to method 'static'"},
     {"integrator_table_with_euler", integrator("implicit-euler", R"("table": "X")"),

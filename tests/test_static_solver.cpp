@@ -82,3 +82,65 @@ TEST(StaticCantilever, EmptyLoadRegionIsAnError) {
 
 }  // namespace
 }  // namespace bbfem
+
+namespace bbfem {
+namespace {
+
+// The static solve through the shared Newton solver on a mechanical system:
+// one solve for a linear material (the same u as solve_linear_static, to
+// round-off); for a corotational one, a small load gives the linear answer
+// (to first order in the load: the relative difference shrinks with it) and
+// a large one converges quadratically to an equilibrium whose residual is at
+// round-off.
+TEST(StaticSolve, ThroughTheSharedNewtonSolver) {
+  MaterialSpec mat;
+  mat.young = 1e7;
+  mat.poisson = 0.3;
+  FixedSpec clamp;
+  clamp.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+  const Model linear = make_model(box_mesh(Vec3(1, 0.1, 0.1), {10, 1, 1}), 2, mat, {clamp});
+  LoadSpec load;
+  load.box = {Vec3(1 - 1e-9, -1, -1), Vec3(1 + 1e-9, 1, 1)};
+  load.total_force = Vec3(0, 0, -1);
+  const Eigen::VectorXd f = restrict_to_free(linear, traction_load(linear, boundary_faces(linear.mesh), load, 0));
+  auto klu = make_klu_solver();
+  const StaticResult reference = solve_linear_static(linear, f, *klu);
+
+  MechanicalSystem lin(linear, MechanicalOptions{}, f);
+  const StaticResult r = solve_static(lin, *make_klu_solver());
+  EXPECT_EQ(r.newton_iterations, 1);
+  EXPECT_LT((r.u - reference.u).norm(), 1e-12 * reference.u.norm());
+
+  Model corotational_model = linear;
+  corotational_model.material.model = MaterialSpec::Model::corotational;
+  auto shared = std::make_shared<const Model>(std::move(corotational_model));
+  // The corotational force has a round-off floor of about eps |K0| |X|
+  // (u = R^T x - X cancels positions of order 1 m), 1e-10 N here: a small
+  // load's relative tolerance must stay above floor / |f|.
+  double previous = 0;
+  NewtonOptions loose;
+  loose.tol = 1e-6;
+  for (double scale : {1e-2, 1e-3}) {
+    MechanicalSystem corot(shared, MechanicalOptions{}, scale * f);
+    const StaticResult c = solve_static(corot, *make_klu_solver(), loose);
+    const double difference = (c.u - scale * reference.u).norm() / (scale * reference.u.norm());
+    std::printf("load x %g: corotational vs linear %.3g, %d Newton iterations\n", scale, difference,
+                c.newton_iterations);
+    if (previous > 0) EXPECT_LT(difference, 0.2 * previous);  // first order in the load
+    previous = difference;
+  }
+  // 200 x the load: a linear tip deflection of 0.8 L, large rotations, in
+  // one load step: the energy line search keeps the full Newton steps.
+  MechanicalSystem bent(shared, MechanicalOptions{}, 200 * f);
+  NewtonOptions newton;
+  newton.tol = 1e-9;
+  newton.max_iterations = 40;
+  const StaticResult big = solve_static(bent, *make_klu_solver(), newton);
+  std::printf("load x 200: %d Newton iterations, relative residual %.3g\n", big.newton_iterations,
+              big.relative_residual);
+  EXPECT_LT(big.relative_residual, 1e-8);
+  EXPECT_GT(big.newton_iterations, 2);
+}
+
+}  // namespace
+}  // namespace bbfem

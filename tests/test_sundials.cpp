@@ -1,114 +1,30 @@
 // The SUNDIALS adapters: the 2n x 2n Newton matrices of IDA and ARKODE
 // against central differences of their residual / right-hand side on a
-// deformed corotational mesh, failures that end in clear exceptions, and
-// IDA, ARKODE and full-Newton implicit Euler agreeing on a large-rotation run.
-#include "model_fixtures.hpp"
-#include <bbfem/integrators/arkode_stepper.hpp>
-#include <bbfem/integrators/ida_stepper.hpp>
+// deformed corotational mesh, failures that end in clear exceptions, the
+// state semantics of step_to (continue, restart, the same start for both),
+// and IDA, ARKODE and full-Newton implicit Euler agreeing on a
+// large-rotation run. The condensed linear solver has its own tests
+// (test_condensed_solver.cpp).
+#include "sundials_fixtures.hpp"
+#include <bbfem/integrators/arkode_integrator.hpp>
+#include <bbfem/integrators/ida_integrator.hpp>
 #include <bbfem/integrators/implicit_euler.hpp>
-#include <bbfem/integrators/stepper.hpp>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <random>
 
 namespace bbfem {
 namespace {
 
-FixedSpec wall() {
-  FixedSpec f;
-  f.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
-  return f;
-}
-
-MaterialSpec material(MaterialSpec::Model model, double young) {
-  MaterialSpec m;
-  m.model = model;
-  m.young = young;
-  m.poisson = 0.3;
-  m.density = 1000;
-  return m;
-}
-
-MechanicalOptions corotational_exact(double damping_mass = 0, double damping_stiffness = 0) {
-  MechanicalOptions o;
-  o.tangent = bbfem::CorotationTangent::exact;
-  o.damping_mass = damping_mass;
-  o.damping_stiffness = damping_stiffness;
-  return o;
-}
-
-Eigen::VectorXd gravity(const Model& m) { return restrict_to_free(m, gravity_load(m, Vec3(0, 0, -9.81))); }
-
-/// A P2 bar 1 x 0.3 x 0.3 (3 x 1 x 1 cells) clamped at x = 0, bent through
-/// 0.8 rad about y and twisted, plus random noise: every element rotated far
-/// from rest but none inverted.
-struct DeformedBar {
-  Model model = make_model(box_mesh(Vec3(1, 0.3, 0.3), {3, 1, 1}), 2,
-                           material(MaterialSpec::Model::corotational, 1e6), {wall()});
-  Eigen::VectorXd u, v;
-  DeformedBar() {
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> noise(-0.02, 0.02);
-    Eigen::VectorXd u_full(3 * model.space.num_control_points()), v_full(u_full.size());
-    for (int k = 0; k < model.space.num_control_points(); ++k) {
-      const Vec3& X = model.space.rest_positions[k];
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.8 * X.x(), Vec3::UnitY()) *
-                                 Eigen::AngleAxisd(0.5 * X.x(), Vec3::UnitX())).toRotationMatrix();
-      u_full.segment<3>(3 * k) = R * X - X + Vec3(noise(rng), noise(rng), noise(rng));
-      v_full.segment<3>(3 * k) = Vec3(noise(rng), noise(rng), noise(rng)) * 50;
-    }
-    u = restrict_to_free(model, u_full);
-    v = restrict_to_free(model, v_full);
-  }
-};
-
-/// max over columns of ||A_j - B_j||_inf / ||B_j||_inf.
-double worst_column_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  double worst = 0;
-  for (int j = 0; j < B.cols(); ++j) {
-    const double scale = B.col(j).lpNorm<Eigen::Infinity>();
-    worst = std::max(worst, (A.col(j) - B.col(j)).lpNorm<Eigen::Infinity>() / (scale > 0 ? scale : 1.0));
-  }
-  return worst;
-}
-
-/// Central differences of g around x, column by column, with step h * max(1, |x_j|).
-template <typename G>
-Eigen::MatrixXd central_differences(G&& g, const Eigen::VectorXd& x, double h) {
-  const Eigen::VectorXd g0 = g(x);
-  Eigen::MatrixXd D(g0.size(), x.size());
-  for (int j = 0; j < x.size(); ++j) {
-    const double step = h * std::max(1.0, std::abs(x[j]));
-    Eigen::VectorXd xp = x, xm = x;
-    xp[j] += step;
-    xm[j] -= step;
-    D.col(j) = (g(xp) - g(xm)) / (2 * step);
-  }
-  return D;
-}
-
-/// d(D(u) v)/du by central differences: the one term the Newton matrices
-/// leave out (of order beta |v|, from corotated stiffness damping).
-Eigen::MatrixXd damping_derivative(MechanicalSystem& system, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
-  return central_differences(
-      [&](const Eigen::VectorXd& x) {
-        Eigen::VectorXd Dv;
-        system.damping_force(x, v, Dv);
-        return Dv;
-      },
-      u, 1e-6);
-}
+using namespace bbfem::testing;
 
 TEST(Sundials, IdaNewtonMatrixMatchesCentralDifferencesOfTheResidual) {
   DeformedBar bar;
   // Rayleigh damping on, so that D shows up in both blocks of the matrix.
   MechanicalSystem system(bar.model, corotational_exact(0.7, 2e-3), gravity(bar.model));
   const int n = system.size();
-  auto klu = make_klu_solver();
-  IdaStepper ida(system, *klu, IdaOptions{}, bar.u, bar.v);
+  IdaIntegrator ida(system, IdaOptions{});
   Eigen::VectorXd y(2 * n), yp(2 * n);
   y << bar.u, bar.v;
   yp = Eigen::VectorXd::Random(2 * n) * 3;
@@ -141,7 +57,7 @@ TEST(Sundials, ArkodeJacobianAndNewtonMatrixMatchCentralDifferencesOfTheRhs) {
   DeformedBar bar;
   MechanicalSystem system(bar.model, corotational_exact(0.7, 2e-3), gravity(bar.model));
   const int n = system.size();
-  ArkodeStepper ark(system, ArkodeOptions{}, bar.u, bar.v);
+  ArkodeIntegrator ark(system, ArkodeOptions{});
   Eigen::VectorXd y(2 * n);
   y << bar.u, bar.v;
   const Eigen::MatrixXd J = ark.jacobian(0, y);
@@ -163,29 +79,15 @@ TEST(Sundials, ArkodeJacobianAndNewtonMatrixMatchCentralDifferencesOfTheRhs) {
   EXPECT_LT(newton_error, 1e-6);
 }
 
-/// The bar of test_implicit_euler: 1 x 0.2 x 0.2, P2, 4 x 1 x 1 cells,
-/// clamped at x = 0, E = 1e6 (static sag about 0.4 L: large rotations),
-/// optionally with mass and corotated stiffness damping.
-struct FallingBar {
-  explicit FallingBar(double damping_mass = 0, double damping_stiffness = 0)
-      : system(model, corotational_exact(damping_mass, damping_stiffness), gravity(model)) {}
-  Model model = make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2,
-                           material(MaterialSpec::Model::corotational, 1e6), {wall()});
-  MechanicalSystem system;
-  Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_free());
-  /// kinetic + elastic - f_ext . u + dissipated: constant along the exact motion.
-  double balance(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double dissipated) {
-    return system.kinetic_energy(v) + system.elastic_energy(u) - system.external_force().dot(u) + dissipated;
-  }
-};
-
-/// The message of the failure of stepper.advance_to(0.1), or "" (and a test
-/// failure) when it does not fail.
-std::string failure_to_reach(Stepper& stepper) {
-  Eigen::VectorXd u, v;
+/// The message of the failure of integrator.step_to(0.1) from rest, or ""
+/// (and a test failure) when it does not fail.
+std::string failure_to_reach(TimeIntegrator& integrator, const Eigen::VectorXd& zero) {
+  State s{0.0, zero, zero};
   try {
-    stepper.advance_to(0.1, u, v);
-  } catch (const std::runtime_error& e) {
+    integrator.step_to(s, 0.1);
+  } catch (const IntegrationError& e) {
+    EXPECT_LE(s.t, 0.1);
+    EXPECT_EQ(e.summary().steps, integrator.summary().steps);
     return e.what();
   }
   ADD_FAILURE() << "expected an exception";
@@ -194,12 +96,11 @@ std::string failure_to_reach(Stepper& stepper) {
 
 TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
   FallingBar bar;
-  auto klu = make_klu_solver();
   IdaOptions o;
   o.max_step = 1e-6;
   o.max_steps = 20;
-  IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
-  const std::string what = failure_to_reach(ida);
+  IdaIntegrator ida(bar.system, o);
+  const std::string what = failure_to_reach(ida, bar.zero);
   std::printf("%s\n", what.c_str());
   EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
   EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
@@ -209,27 +110,27 @@ TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
 
 TEST(Sundials, AbsurdTolerancesEndInAnErrorNamingTheFunction) {
   FallingBar bar;
-  auto klu = make_klu_solver();
   IdaOptions o;
   o.rtol = 1e-300;
   o.atol = 1e-300;
-  IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
-  Eigen::VectorXd u, v;
+  IdaIntegrator ida(bar.system, o);
+  State s{0.0, bar.zero, bar.zero};
   try {
-    ida.advance_to(0.1, u, v);
+    ida.step_to(s, 0.1);
     FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
+  } catch (const IntegrationError& e) {
     std::printf("%s\n", e.what());
     EXPECT_NE(std::string(e.what()).find("IDASolve failed with flag"), std::string::npos) << e.what();
   }
   ArkodeOptions a;
   a.rtol = 1e-300;
   a.atol = 1e-300;
-  ArkodeStepper ark(bar.system, a, bar.zero, bar.zero);
+  ArkodeIntegrator ark(bar.system, a);
+  s = State{0.0, bar.zero, bar.zero};
   try {
-    ark.advance_to(0.1, u, v);
+    ark.step_to(s, 0.1);
     FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
+  } catch (const IntegrationError& e) {
     std::printf("%s\n", e.what());
     EXPECT_NE(std::string(e.what()).find("ARKStepEvolve failed with flag"), std::string::npos) << e.what();
   }
@@ -249,15 +150,14 @@ TEST(Sundials, NewtonFailingAtEveryStepSizeEndsInAnErrorWithTheReason) {
     u_full.segment<3>(3 * k) = Vec3(0, 0, 0.2 - 2 * X.z()) * X.x();  // z -> -z away from the wall
   }
   const Eigen::VectorXd u0 = restrict_to_free(bar.model, u_full);
-  auto klu = make_klu_solver();
   IdaOptions o;
   o.max_inverted_elements = 0;
-  IdaStepper ida(bar.system, *klu, o, u0, bar.zero);
-  Eigen::VectorXd u, v;
+  IdaIntegrator ida(bar.system, o);
+  State s{0.0, u0, bar.zero};
   try {
-    ida.advance_to(0.01, u, v);
+    ida.step_to(s, 0.01);
     FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
+  } catch (const IntegrationError& e) {
     const std::string what = e.what();
     std::printf("%s\n", what.c_str());
     EXPECT_NE(what.find("IDASolve failed with flag"), std::string::npos) << what;
@@ -265,11 +165,12 @@ TEST(Sundials, NewtonFailingAtEveryStepSizeEndsInAnErrorWithTheReason) {
   }
   ArkodeOptions a;
   a.max_inverted_elements = 0;
-  ArkodeStepper ark(bar.system, a, u0, bar.zero);
+  ArkodeIntegrator ark(bar.system, a);
+  s = State{0.0, u0, bar.zero};
   try {
-    ark.advance_to(0.01, u, v);
+    ark.step_to(s, 0.01);
     FAIL() << "expected an exception";
-  } catch (const std::runtime_error& e) {
+  } catch (const IntegrationError& e) {
     const std::string what = e.what();
     std::printf("%s\n", what.c_str());
     EXPECT_NE(what.find("ARKStepEvolve failed with flag"), std::string::npos) << what;
@@ -282,36 +183,68 @@ TEST(Sundials, UnknownTableIsAnErrorNamingTheKey) {
   ArkodeOptions a;
   a.table = "ARKODE_RK4";
   try {
-    ArkodeStepper ark(bar.system, a, bar.zero, bar.zero);
+    ArkodeIntegrator ark(bar.system, a);
     FAIL() << "expected an exception";
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_EQ(what.rfind("integrator.table: unknown implicit Butcher table 'ARKODE_RK4'", 0), 0u) << what;
+    EXPECT_EQ(what.rfind("ArkodeOptions::table: unknown implicit Butcher table 'ARKODE_RK4'", 0), 0u) << what;
+    EXPECT_EQ(e.key(), "table");
     EXPECT_NE(what.find("ARKODE_ESDIRK436L2SA_6_3_4"), std::string::npos) << what;
   }
   for (const std::string& name : arkode_implicit_tables()) {
     a.table = name;
-    EXPECT_NO_THROW(ArkodeStepper(bar.system, a, bar.zero, bar.zero)) << name;
+    EXPECT_NO_THROW(ArkodeIntegrator(bar.system, a)) << name;
   }
 }
 
-TEST(Sundials, MakeStepperBuildsBothAdaptersWithTheirSettings) {
+TEST(Sundials, OptionsAreKeptAndInvalidOnesAreErrorsNamingTheOption) {
   FallingBar bar;
-  auto klu = make_klu_solver();
-  IntegratorSpec spec;
-  spec.method = IntegratorSpec::Method::ida;
-  spec.rtol = 1e-5;
-  spec.max_order = 3;
-  auto ida = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
-  EXPECT_EQ(ida->method(), "ida");
-  EXPECT_EQ(ida->settings()["max_order"], 3);
-  EXPECT_EQ(ida->settings()["rtol"], 1e-5);
-  spec.method = IntegratorSpec::Method::arkode;
-  spec.table = "ARKODE_SDIRK_2_1_2";
-  auto ark = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
-  EXPECT_EQ(ark->method(), "arkode");
-  EXPECT_EQ(ark->settings()["table"], "ARKODE_SDIRK_2_1_2");
-  EXPECT_EQ(ark->settings()["order"], 2);
+  IdaOptions o;
+  o.rtol = 1e-5;
+  o.max_order = 3;
+  IdaIntegrator ida(bar.system, o);
+  EXPECT_EQ(ida.method(), "ida");
+  EXPECT_EQ(ida.options().max_order, 3);
+  EXPECT_EQ(ida.options().rtol, 1e-5);
+  EXPECT_FALSE(ida.options().full2n);
+  ArkodeOptions a;
+  a.table = "ARKODE_SDIRK_2_1_2";
+  ArkodeIntegrator ark(bar.system, a);
+  EXPECT_EQ(ark.method(), "arkode");
+  EXPECT_EQ(ark.options().table, "ARKODE_SDIRK_2_1_2");
+  EXPECT_EQ(ark.order(), 2);
+
+  const auto ida_error = [&](const IdaOptions& bad) {
+    try {
+      IdaIntegrator i(bar.system, bad);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const auto ark_error = [&](const ArkodeOptions& bad) {
+    try {
+      ArkodeIntegrator i(bar.system, bad);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  IdaOptions bad_ida;
+  bad_ida.max_order = 6;
+  EXPECT_EQ(ida_error(bad_ida).rfind("IdaOptions::max_order: ", 0), 0u) << ida_error(bad_ida);
+  bad_ida = IdaOptions{};
+  bad_ida.atol = 0;
+  EXPECT_EQ(ida_error(bad_ida).rfind("IdaOptions::atol: ", 0), 0u) << ida_error(bad_ida);
+  ArkodeOptions bad_ark;
+  bad_ark.rtol = -1;
+  EXPECT_EQ(ark_error(bad_ark).rfind("ArkodeOptions::rtol: ", 0), 0u) << ark_error(bad_ark);
+  bad_ark = ArkodeOptions{};
+  bad_ark.max_steps = 0;
+  EXPECT_EQ(ark_error(bad_ark).rfind("ArkodeOptions::max_steps: ", 0), 0u) << ark_error(bad_ark);
+  bad_ark = ArkodeOptions{};
+  bad_ark.fixed_step = -1e-3;
+  EXPECT_EQ(ark_error(bad_ark).rfind("ArkodeOptions::fixed_step: ", 0), 0u) << ark_error(bad_ark);
 }
 
 TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
@@ -319,26 +252,32 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   FallingBar bar;
   const int n = bar.system.size();
   Eigen::VectorXd u_ida, v_ida, u_ark, v_ark;
-  StepperStatus st_ida, st_ark;
+  IntegratorSummary st_ida, st_ark;
   {
-    auto klu = make_klu_solver();
     IdaOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
-    IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
-    ida.advance_to(0.1, u_ida, v_ida);  // an output on the way must not matter
-    ida.advance_to(end, u_ida, v_ida);
-    EXPECT_DOUBLE_EQ(ida.time(), end);
-    st_ida = ida.status();
+    IdaIntegrator ida(bar.system, o);
+    State s{0.0, bar.zero, bar.zero};
+    ida.step_to(s, 0.1);  // an output on the way must not matter
+    ida.step_to(s, end);
+    EXPECT_DOUBLE_EQ(s.t, end);
+    u_ida = s.u;
+    v_ida = s.v;
+    st_ida = ida.summary();
+    EXPECT_EQ(st_ida.restarts, 0);
   }
   {
     ArkodeOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
-    ArkodeStepper ark(bar.system, o, bar.zero, bar.zero);
-    ark.advance_to(0.1, u_ark, v_ark);
-    ark.advance_to(end, u_ark, v_ark);
-    st_ark = ark.status();
+    ArkodeIntegrator ark(bar.system, o);
+    State s{0.0, bar.zero, bar.zero};
+    ark.step_to(s, 0.1);
+    ark.step_to(s, end);
+    u_ark = s.u;
+    v_ark = s.v;
+    st_ark = ark.summary();
   }
   // Implicit Euler is first order and damps what it does not resolve: at
   // h = 1e-4 its error in this motion is of order omega h for the modes
@@ -348,7 +287,7 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   // the velocities, where the fast modes show, 3e-6, held to 3e-5).
   Eigen::VectorXd u_eul = bar.zero, v_eul = bar.zero;
   auto klu = make_klu_solver();
-  ImplicitEuler euler(bar.system, *klu, {1e-4, true, 1e-10, 20});
+  ImplicitEuler euler(bar.system, {1e-4, true, 1e-10, 20});
   for (int k = 0; k < 2000; ++k) euler.step(u_eul, v_eul);
   const double scale = u_ida.norm();
   const double ida_ark = (u_ida - u_ark).norm() / scale, eul_ida = (u_eul - u_ida).norm() / scale;
@@ -372,28 +311,32 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
 
 TEST(Sundials, JacobianEveryStepRebuildsTheNewtonMatrixAtEveryStep) {
   FallingBar bar;
-  Eigen::VectorXd u, v;
-  auto klu = make_klu_solver();
+  State s{0.0, bar.zero, bar.zero};
   IdaOptions o;
-  IdaStepper lazy(bar.system, *klu, o, bar.zero, bar.zero);
-  lazy.advance_to(0.02, u, v);
+  IdaIntegrator lazy(bar.system, o);
+  lazy.step_to(s, 0.02);
   o.jacobian_every_step = true;
-  IdaStepper eager(bar.system, *klu, o, bar.zero, bar.zero);
-  eager.advance_to(0.02, u, v);
-  const StepperStatus l = lazy.status(), e = eager.status();
+  IdaIntegrator eager(bar.system, o);
+  s = State{0.0, bar.zero, bar.zero};
+  eager.step_to(s, 0.02);
+  const IntegratorSummary l = lazy.summary(), e = eager.summary();
   std::printf("IDA Jacobians: %ld in %ld steps (SUNDIALS' policy), %ld in %ld steps (every step)\n",
               l.jacobian_evaluations, l.steps, e.jacobian_evaluations, e.steps);
   EXPECT_LT(l.jacobian_evaluations, l.steps / 4);
   EXPECT_GE(e.jacobian_evaluations, e.steps);
-  EXPECT_EQ(eager.settings()["jacobian"], "every step");
+  // The condensed solver factors exactly when IDA sets up.
+  EXPECT_EQ(e.linear_setups, e.jacobian_evaluations);
+  EXPECT_EQ(l.linear_setups, l.jacobian_evaluations);
 
   ArkodeOptions a;
-  ArkodeStepper ark_lazy(bar.system, a, bar.zero, bar.zero);
-  ark_lazy.advance_to(0.02, u, v);
+  ArkodeIntegrator ark_lazy(bar.system, a);
+  s = State{0.0, bar.zero, bar.zero};
+  ark_lazy.step_to(s, 0.02);
   a.jacobian_every_step = true;
-  ArkodeStepper ark_eager(bar.system, a, bar.zero, bar.zero);
-  ark_eager.advance_to(0.02, u, v);
-  const StepperStatus al = ark_lazy.status(), ae = ark_eager.status();
+  ArkodeIntegrator ark_eager(bar.system, a);
+  s = State{0.0, bar.zero, bar.zero};
+  ark_eager.step_to(s, 0.02);
+  const IntegratorSummary al = ark_lazy.summary(), ae = ark_eager.summary();
   std::printf("ARKODE Jacobians: %ld in %ld steps (SUNDIALS' policy), %ld in %ld steps (every step)\n",
               al.jacobian_evaluations, al.steps, ae.jacobian_evaluations, ae.steps);
   EXPECT_LT(al.jacobian_evaluations, al.steps);
@@ -406,61 +349,158 @@ TEST(Sundials, DissipatedEnergyClosesTheEnergyBalanceOfDampedSteppers) {
   // dense output), so the balance holds to the integration tolerance at any
   // output time, however the output times cut the steps.
   FallingBar bar(2.0, 0.002);
-  auto klu = make_klu_solver();
-  IntegratorSpec spec;
-  spec.rtol = 1e-6;
-  spec.atol = 1e-9;
-  for (auto method : {IntegratorSpec::Method::ida, IntegratorSpec::Method::arkode}) {
-    spec.method = method;
-    auto stepper = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
-    auto once = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
-    Eigen::VectorXd u = bar.zero, v = bar.zero, u1, v1;
+  IdaOptions ida_options;
+  ArkodeOptions ark_options;
+  ida_options.rtol = ark_options.rtol = 1e-6;
+  ida_options.atol = ark_options.atol = 1e-9;
+  const auto make = [&](bool ida) -> std::unique_ptr<TimeIntegrator> {
+    if (ida) return std::make_unique<IdaIntegrator>(bar.system, ida_options);
+    return std::make_unique<ArkodeIntegrator>(bar.system, ark_options);
+  };
+  for (bool ida : {true, false}) {
+    auto integrator = make(ida);
+    auto once = make(ida);
+    State s{0.0, bar.zero, bar.zero}, s1 = s;
     double worst = 0, kinetic = 0, previous = 0;
     for (int k = 1; k <= 10; ++k) {
-      stepper->advance_to(0.0137 * k, u, v);  // cuts steps anywhere
-      worst = std::max(worst, std::abs(bar.balance(u, v, stepper->dissipated())));
-      kinetic = std::max(kinetic, bar.system.kinetic_energy(v));
-      EXPECT_GT(stepper->dissipated(), previous);
-      previous = stepper->dissipated();
+      integrator->step_to(s, 0.0137 * k);  // cuts steps anywhere
+      worst = std::max(worst, std::abs(bar.balance(s.u, s.v, integrator->dissipated())));
+      kinetic = std::max(kinetic, bar.system.kinetic_energy(s.v));
+      EXPECT_GT(integrator->dissipated(), previous);
+      previous = integrator->dissipated();
     }
-    once->advance_to(0.0137 * 10, u1, v1);
+    once->step_to(s1, 0.0137 * 10);
     std::printf("%s: energy balance error %.2e of the largest kinetic energy %.3g J; dissipated %.6g J "
                 "(one output: %.6g J)\n",
-                stepper->method().c_str(), worst / kinetic, kinetic, stepper->dissipated(), once->dissipated());
-    EXPECT_LT(worst, 1e-5 * kinetic) << stepper->method();
-    EXPECT_NEAR(once->dissipated(), stepper->dissipated(), 1e-6 * stepper->dissipated()) << stepper->method();
+                integrator->method().c_str(), worst / kinetic, kinetic, integrator->dissipated(), once->dissipated());
+    EXPECT_LT(worst, 1e-5 * kinetic) << integrator->method();
+    EXPECT_NEAR(once->dissipated(), integrator->dissipated(), 1e-6 * integrator->dissipated()) << integrator->method();
   }
   // Implicit Euler books h v+ . D(u+) v+ per step; its own numerical
   // dissipation comes on top, so the balance only decreases.
-  spec.method = IntegratorSpec::Method::implicit_euler;
-  spec.dt = 0.005;
-  spec.newton = IntegratorSpec::Newton::full;
-  auto euler = make_stepper(spec, bar.system, *klu, bar.zero, bar.zero);
+  auto klu = make_klu_solver();
+  const double h = 0.005;
+  ImplicitEuler euler(bar.system, {h, true, 1e-8, 20});
   Eigen::VectorXd u = bar.zero, v = bar.zero;
-  euler->advance_to(0.1, u, v);
-  EXPECT_GT(euler->dissipated(), 0);
-  EXPECT_LE(bar.balance(u, v, euler->dissipated()), 0);
+  double dissipated = 0;
+  for (int k = 0; k < 20; ++k) {
+    euler.step(u, v);
+    dissipated += h * bar.system.dissipation_power(u, v);
+  }
+  EXPECT_GT(dissipated, 0);
+  EXPECT_LE(bar.balance(u, v, dissipated), 0);
 }
 
 TEST(Sundials, DampedSteppingKeepsTheStepLimitAndItsMessage) {
   // With damping IDA and ARKODE step one internal step at a time: the step
-  // limit per advance_to and its message stay those of the normal mode.
+  // limit per step_to call and its message stay those of the normal mode.
   FallingBar bar(2.0, 0.002);
-  auto klu = make_klu_solver();
   IdaOptions o;
   o.max_step = 1e-6;
   o.max_steps = 20;
-  IdaStepper ida(bar.system, *klu, o, bar.zero, bar.zero);
-  std::string what = failure_to_reach(ida);
+  IdaIntegrator ida(bar.system, o);
+  std::string what = failure_to_reach(ida, bar.zero);
   EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
   EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
   ArkodeOptions a;
   a.max_step = 1e-6;
   a.max_steps = 20;
-  ArkodeStepper ark(bar.system, a, bar.zero, bar.zero);
-  what = failure_to_reach(ark);
+  ArkodeIntegrator ark(bar.system, a);
+  what = failure_to_reach(ark, bar.zero);
   EXPECT_NE(what.find("ARKStepEvolve failed with flag -1 (ARK_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
   EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
+}
+
+/// Relative difference |a - b| / |b|.
+double relative(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); }
+
+template <typename Integrator, typename Options>
+void expect_continuation_and_restart(FallingBar& bar, const Options& options) {
+  // Continuing: the state the last call returned, passed back, continues
+  // (history and step size kept), so two calls give one call's result: to
+  // round-off for IDA, whose output is its interpolating polynomial;
+  // ARKODE's Hermite dense output of degree > 3 evaluates fi, which may
+  // nudge a later error test (measured: one step more, 2e-10 relative). A
+  // fresh start at the intermediate state instead differs at the tolerance.
+  Integrator split(bar.system, options), whole(bar.system, options), fresh(bar.system, options);
+  State s{0.0, bar.zero, bar.zero}, w = s;
+  split.step_to(s, 0.03);
+  State f = s;
+  split.step_to(s, 0.06);
+  whole.step_to(w, 0.06);
+  fresh.step_to(f, 0.06);
+  EXPECT_EQ(split.summary().restarts, 0);
+  EXPECT_NEAR(split.summary().steps, whole.summary().steps, 2);
+  const double continued = relative(s.u, w.u), started_fresh = relative(f.u, w.u);
+  EXPECT_LT(continued, 1e-8);
+
+  // A copy of that state is the same state: still no restart.
+  State copy = s;
+  split.step_to(copy, 0.08);
+  EXPECT_EQ(split.summary().restarts, 0);
+
+  // Any other state starts afresh from it: back to t = 0 (the same initial
+  // value problem, so the same answer), and a perturbed velocity.
+  const long steps_before = split.summary().steps;
+  State again{0.0, bar.zero, bar.zero};
+  split.step_to(again, 0.06);
+  EXPECT_EQ(split.summary().restarts, 1);
+  EXPECT_GT(split.summary().steps, steps_before);  // counters stay cumulative
+  const double restarted = relative(again.u, w.u);
+  EXPECT_LT(restarted, 1e-9);
+  State kicked = again;
+  kicked.v[0] += 1e-3;
+  split.step_to(kicked, 0.07);
+  EXPECT_EQ(split.summary().restarts, 2);
+  std::printf("%s: at t = 0.06, split in two calls vs one call %.1e, a fresh start at t = 0.03 vs one call %.1e, "
+              "restarted from t = 0 vs the first run %.1e (relative |u|)\n",
+              split.method().c_str(), continued, started_fresh, restarted);
+
+  // step_to to the state's own time returns it unchanged.
+  State same = kicked;
+  split.step_to(same, same.t);
+  EXPECT_EQ(same.u, kicked.u);
+  // Errors a caller can fix.
+  State wrong{0.0, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)};
+  EXPECT_THROW(split.step_to(wrong, 0.1), InputError);
+  State late = kicked;
+  EXPECT_THROW(split.step_to(late, kicked.t - 0.01), InputError);
+}
+
+TEST(Sundials, StepToContinuesFromItsOwnStateAndRestartsFromAnyOther) {
+  FallingBar bar;
+  expect_continuation_and_restart<IdaIntegrator>(bar, IdaOptions{});
+  expect_continuation_and_restart<ArkodeIntegrator>(bar, ArkodeOptions{});
+}
+
+TEST(Sundials, IdaAndArkodeStartTheSameFromANonZeroState) {
+  // The regression of issue 9: both take their initial value from the state
+  // given to step_to (a bent and moving bar), so their first steps agree to
+  // the tolerance.
+  FallingBar bar;
+  Eigen::VectorXd u_full(3 * bar.model.space.num_control_points()), v_full(u_full.size());
+  for (int k = 0; k < bar.model.space.num_control_points(); ++k) {
+    const Vec3& X = bar.model.space.rest_positions[k];
+    u_full.segment<3>(3 * k) = Vec3(0, 0, -0.05 * X.x() * X.x());
+    v_full.segment<3>(3 * k) = Vec3(0, 0.3 * X.x(), 0);
+  }
+  const Eigen::VectorXd u0 = restrict_to_free(bar.model, u_full), v0 = restrict_to_free(bar.model, v_full);
+  IdaOptions o;
+  ArkodeOptions a;
+  o.rtol = a.rtol = 1e-7;
+  o.atol = a.atol = 1e-10;
+  IdaIntegrator ida(bar.system, o);
+  ArkodeIntegrator ark(bar.system, a);
+  State si{0.0, u0, v0}, sa{0.0, u0, v0};
+  ida.step_to(si, 0.01);
+  ark.step_to(sa, 0.01);
+  const double moved = relative(si.u, u0);
+  const double apart = relative(si.u, sa.u);
+  std::printf("from a non-zero state: |u(0.01) - u0| / |u0| = %.3f, IDA vs ARKODE |u(0.01)| relative %.1e\n",
+              moved, apart);
+  EXPECT_GT(moved, 0.01);  // the initial velocity and gravity did move it
+  EXPECT_LT(apart, 1e-5);
+  EXPECT_LT(relative(si.v, sa.v), 1e-4);
 }
 
 }  // namespace

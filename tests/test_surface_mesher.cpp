@@ -4,6 +4,7 @@
 //
 // Compiled in every build; the tests that need the mesher skip when the
 // build has no CGAL (surface_meshing_available() is false).
+#include <bbfem/util/error.hpp>
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/mesh/mesh_quality.hpp>
 #include <bbfem/scene/scene.hpp>
@@ -258,16 +259,16 @@ TEST(SurfaceMesherOptions, ChecksAndDefaults) {
   EXPECT_NO_THROW(check_surface_mesh_options(SurfaceMeshOptions{}, "s"));
   SurfaceMeshOptions o;
   o.cell_size = -1;
-  EXPECT_THROW(check_surface_mesh_options(o, "s"), std::invalid_argument);
+  EXPECT_THROW(check_surface_mesh_options(o, "s"), InputError);
   o = {};
   o.facet_angle = 31;
-  EXPECT_THROW(check_surface_mesh_options(o, "s"), std::invalid_argument);
+  EXPECT_THROW(check_surface_mesh_options(o, "s"), InputError);
   o = {};
   o.odt = o.lloyd = true;
-  EXPECT_THROW(check_surface_mesh_options(o, "s"), std::invalid_argument);
+  EXPECT_THROW(check_surface_mesh_options(o, "s"), InputError);
   o = {};
   o.cell_radius_edge_ratio = 1.5;
-  EXPECT_THROW(check_surface_mesh_options(o, "s"), std::invalid_argument);
+  EXPECT_THROW(check_surface_mesh_options(o, "s"), InputError);
 
   const SurfaceMeshOptions r = resolve_surface_mesh_options(SurfaceMeshOptions{}, 3.0);
   EXPECT_DOUBLE_EQ(r.cell_size, 0.2);

@@ -1,4 +1,5 @@
 // VTU/PVD output and atomic file writing.
+#include <bbfem/util/error.hpp>
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/bb/bb_space.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
@@ -246,7 +247,7 @@ TEST(BBToLagrange, LinearSpaceIsTheIdentityAndSizesAreChecked) {
   const BBSpace p1 = make_bb_space(mesh, 1);
   Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(3 * p1.num_control_points(), -1, 2);
   EXPECT_EQ(bb_to_lagrange_nodes(p1, b), b);
-  EXPECT_THROW(bb_to_lagrange_nodes(p1, Eigen::VectorXd::Zero(5)), std::invalid_argument);
+  EXPECT_THROW(bb_to_lagrange_nodes(p1, Eigen::VectorXd::Zero(5)), InputError);
 }
 
 // ------------------------------------------------------------------ write_vtu
@@ -383,10 +384,10 @@ TEST(WriteVtu, BadInputThrowsAndWritesNothing) {
   const std::string path = (dir / "bad.vtu").string();
   VtuFields wrong_size;
   wrong_size.displacement = Eigen::VectorXd::Zero(7);
-  EXPECT_THROW(write_vtu(path, space, mesh, wrong_size), std::invalid_argument);
+  EXPECT_THROW(write_vtu(path, space, mesh, wrong_size), InputError);
   VtuFields wrong_cells;
   wrong_cells.det_F.assign(space.num_elements() + 1, 1.0);
-  EXPECT_THROW(write_vtu(path, space, mesh, wrong_cells), std::invalid_argument);
+  EXPECT_THROW(write_vtu(path, space, mesh, wrong_cells), InputError);
   VtuFields nan;
   nan.velocity = Eigen::VectorXd::Zero(3 * space.num_control_points());
   nan.velocity[5] = std::numeric_limits<double>::quiet_NaN();
@@ -398,7 +399,7 @@ TEST(WriteVtu, BadInputThrowsAndWritesNothing) {
     EXPECT_NE(std::string(e.what()).find("velocity"), std::string::npos) << e.what();
   }
   const BBSpace other = make_bb_space(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 2);
-  EXPECT_THROW(write_vtu(path, other, mesh, VtuFields{}), std::invalid_argument);
+  EXPECT_THROW(write_vtu(path, other, mesh, VtuFields{}), InputError);
   EXPECT_TRUE(dir.entries().empty());
   EXPECT_THROW(write_vtu((dir / "missing" / "f.vtu").string(), space, mesh, VtuFields{}),
                std::runtime_error);

@@ -2,7 +2,7 @@
 
 #include <bbfem/io/atomic_file.hpp>
 #include "run_dynamic.hpp"
-#include <bbfem/integrators/stepper.hpp>
+#include "integrator_setup.hpp"
 #include "svg_plot.hpp"
 #include <bbfem/util/timer.hpp>
 
@@ -20,7 +20,7 @@ namespace {
 struct Trajectory {
   std::vector<Eigen::VectorXd> u;  // at every output time after t = 0
   double seconds = 0;
-  StepperStatus status;
+  IntegratorSummary status;
   std::string error;  // empty when the run completed
 };
 
@@ -29,14 +29,14 @@ Trajectory simulate(const Problem& problem, const IntegratorSpec& spec) {
   Timer timer;
   try {
     MechanicalSystem system(problem.model, mechanical_options(problem.scene), external_load(problem));
-    auto solver = make_klu_solver();
-    std::unique_ptr<Stepper> stepper = make_stepper(spec, system, *solver, problem.u0, problem.v0);
-    Eigen::VectorXd u = problem.u0, v = problem.v0;
-    for (double t : output_times(problem.scene.time)) {
-      stepper->advance_to(t, u, v);
-      out.u.push_back(u);
+    std::unique_ptr<TimeIntegrator> integrator = make_integrator(integrator_options(spec), system);
+    State state{0.0, problem.u0, problem.v0};
+    const TimeSpec& time = problem.scene.time;
+    for (double t : output_times(0.0, time.end, time.output_every)) {
+      integrator->step_to(state, t);
+      out.u.push_back(state.u);
     }
-    out.status = stepper->status();
+    out.status = integrator->summary();
   } catch (const std::exception& e) {
     out.error = e.what();
   }

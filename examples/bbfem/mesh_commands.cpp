@@ -128,11 +128,7 @@ int mesh_command(const std::vector<std::string>& args) {
   }
   if (surface.empty()) throw std::runtime_error(cmd + ": no surface file given");
   if (out.empty()) throw std::runtime_error(cmd + ": no output mesh given (--out MESH)");
-  try {
-    check_surface_mesh_options(o, cmd);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(e.what());
-  }
+  check_surface_mesh_options(o, cmd);
 
   Timer timer;
   if (surface_meshing_available())

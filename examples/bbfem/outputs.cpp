@@ -39,7 +39,7 @@ OutputFolder::OutputFolder(const std::string& dir, const Problem& problem)
 void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v,
                           const EnergyRow& e, const MechanicalSystem::Momentum& m) {
   Timer timer;
-  const Model& model = problem_.model;
+  const Model& model = *problem_.model;
   for (std::size_t k = 0; k < problem_.probes.size(); ++k) {
     const Eigen::Vector3d d = evaluate_field(model, problem_.probes[k], u);
     probe_rows_ += csv({t}) + ',' + problem_.scene.probes[k].name + ',' +

@@ -2,7 +2,7 @@
 
 #include <bbfem/io/atomic_file.hpp>
 #include "divergence_check.hpp"
-#include <bbfem/integrators/stepper.hpp>
+#include "integrator_setup.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include "outputs.hpp"
 #include "stats.hpp"
@@ -16,25 +16,6 @@
 #include <sstream>
 
 namespace bbfem::cli {
-
-MechanicalOptions mechanical_options(const Scene& s) {
-  MechanicalOptions o;
-  switch (s.integrator.tangent) {
-    case IntegratorSpec::Tangent::warped: o.tangent = CorotationTangent::warped; break;
-    case IntegratorSpec::Tangent::exact: o.tangent = CorotationTangent::exact; break;
-    case IntegratorSpec::Tangent::projected: o.tangent = CorotationTangent::projected; break;
-  }
-  o.damping_mass = s.damping_mass;
-  o.damping_stiffness = s.damping_stiffness;
-  return o;
-}
-
-std::vector<double> output_times(const TimeSpec& time) {
-  std::vector<double> out;
-  const long count = std::lround(std::ceil(time.end / time.output_every - 1e-9));
-  for (long k = 1; k <= count; ++k) out.push_back(std::min(time.end, k * time.output_every));
-  return out;
-}
 
 namespace {
 
@@ -61,7 +42,7 @@ class Progress {
 /// The energies at (u, v): gravity and face loads are constant in time, so
 /// their potential and work are exact dot products with u; the dissipated
 /// energy is the stepper's own integral over its steps.
-EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, const Stepper& stepper,
+EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, const TimeIntegrator& integrator,
                    const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free, const Eigen::VectorXd& u_full) {
   EnergyRow e;
   e.t = t;
@@ -69,7 +50,7 @@ EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, c
   e.elastic = system.elastic_energy(u_free);
   if (p.gravity_force.size()) e.gravity = 0.0 - p.gravity_force.dot(u_full);  // 0, not -0, at rest
   if (p.traction_force.size()) e.external_work = p.traction_force.dot(u_full);
-  e.dissipated = stepper.dissipated();
+  e.dissipated = integrator.dissipated();
   return e;
 }
 
@@ -78,18 +59,20 @@ EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, c
 void run_dynamic(const Problem& problem, const std::string& out_dir) {
   Timer total;
   const Scene& scene = problem.scene;
-  const Model& model = problem.model;
-  MechanicalSystem system(model, mechanical_options(scene), external_load(problem));
-  auto solver = make_klu_solver();
-  std::unique_ptr<Stepper> stepper;
+  const Model& model = *problem.model;
+  MechanicalSystem system(problem.model, mechanical_options(scene), external_load(problem));
+  const IntegratorOptions options = integrator_options(scene.integrator);
+  std::unique_ptr<TimeIntegrator> stepper;
   try {
-    stepper = make_stepper(scene.integrator, system, *solver, problem.u0, problem.v0);
-  } catch (const std::invalid_argument& e) {
+    stepper = make_integrator(options, system);
+  } catch (const InputError& e) {
     // Settings only the integrator can check (a table name): name the file.
-    throw std::runtime_error(scene.source + ": " + e.what());
+    throw InputError(scene.source + ": " + e.what(), scene.source);
   }
 
-  Eigen::VectorXd u = problem.u0, v = problem.v0;
+  State state{0.0, problem.u0, problem.v0};
+  const Eigen::VectorXd& u = state.u;
+  const Eigen::VectorXd& v = state.v;
   OutputFolder out(out_dir, problem);
   std::string solver_rows = "t,steps,newton_iterations,last_step,svd_fallbacks,inverted\n";
   DivergenceCheck divergence(model, !system.has_damping());
@@ -99,7 +82,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
     const EnergyRow energy = energies(t, problem, system, *stepper, u, v, u_full);
     out.record(t, u_full, v_full, energy, system.momentum(u, v));
-    const StepperStatus st = stepper->status();
+    const IntegratorSummary st = stepper->summary();
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);
     const long inverted = std::count_if(det.begin(), det.end(), [](double d) { return d <= 0; });
@@ -116,11 +99,11 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   const double end = scene.time.end;
   std::string failure;
   try {
-    for (double t_out : output_times(scene.time)) {
-      stepper->advance_to(t_out, u, v);
+    for (double t_out : output_times(0.0, scene.time.end, scene.time.output_every)) {
+      stepper->step_to(state, t_out);
       record(t_out);
       out.flush();
-      progress.update(t_out, end, stepper->status().steps);
+      progress.update(t_out, end, stepper->summary().steps);
     }
   } catch (const std::exception& e) {
     failure = e.what();  // keep what was computed, then report
@@ -129,7 +112,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   write_file_atomically(out_dir + "/solver.csv", solver_rows);
 
   const MechanicalCounters& mc = system.counters();
-  const StepperStatus st = stepper->status();
+  const IntegratorSummary st = stepper->summary();
   nlohmann::json counters = zero_counters();
   counters["steps"] = st.steps;
   counters["residual_evaluations"] = mc.force_evaluations;
@@ -141,7 +124,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   counters["rotation_updates"] = mc.rotation_updates;
   counters["svd_fallbacks"] = mc.svd_fallbacks;
   counters["singular_rotations"] = mc.singular_rotations;
-  nlohmann::json settings = stepper->settings();
+  nlohmann::json settings = integrator_settings(options, *stepper);
   settings["degree"] = model.degree();
   settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";
   const char* tangents[] = {"warped", "exact", "projected"};
@@ -157,7 +140,8 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
       {"newton_iterations_per_step", st.steps ? double(st.newton_iterations) / st.steps : 0.0},
       {"last_step", st.last_step},
       {"last_order", st.last_order},
-      {"linear_solver", linear_solver_stats(*solver)},
+      {"linear_solver", stepper->linear_solver() ? linear_solver_stats(*stepper->linear_solver())
+                                                 : nlohmann::json{{"name", "SUNLinSol_KLU (2n x 2n)"}}},
       {"seconds",
        {{"setup", problem.seconds_setup},
         {"assembly", mc.seconds_assembly},
@@ -166,13 +150,13 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
         {"solve", st.seconds_solve},
         {"output", out.seconds()},
         {"total", problem.seconds_setup + total.seconds()}}},
-      {"end_time", stepper->time()},
+      {"end_time", state.t},
       {"completed", failure.empty()}};
   if (!failure.empty()) stats["error"] = failure;
   out.write_stats(stats);
   if (!failure.empty()) {
     std::ostringstream s;
-    s << stepper->method() << ": " << failure << " at t = " << stepper->time() << " after " << st.steps
+    s << stepper->method() << ": " << failure << " at t = " << state.t << " after " << st.steps
       << " steps (" << st.newton_iterations << " Newton iterations, " << st.convergence_failures
       << " convergence failures, " << st.error_test_failures << " error-test failures); output so far in "
       << out_dir;

@@ -11,7 +11,7 @@ namespace bbfem::cli {
 
 void run_static(const Problem& problem, const std::string& out_dir) {
   Timer total;
-  const Model& model = problem.model;
+  const Model& model = *problem.model;
   const Eigen::VectorXd f = external_load(problem);
   auto solver = make_klu_solver();
   const StaticResult r = solve_linear_static(model, f, *solver);

@@ -33,7 +33,7 @@ TetMesh read_scene_mesh(const Scene& scene, const std::string& out_dir) {
 }
 void set_initial_state(Problem& p) {
   const InitialSpec& init = p.scene.initial;
-  const Model& m = p.model;
+  const Model& m = *p.model;
   Vec3 centroid = Vec3::Zero();
   double volume = 0;
   for (int e = 0; e < m.mesh.num_tets(); ++e) {
@@ -65,18 +65,18 @@ Problem set_up(const Scene& scene, const std::string& out_dir) {
   if (const int dropped = remove_unused_vertices(mesh))
     std::fprintf(stderr, "bbfem: %s: warning: dropped %d vertices that no tetrahedron uses\n", mesh_source.c_str(),
                  dropped);
-  p.model = make_model(std::move(mesh), scene.degree, scene.material, scene.fixed, scene.source);
+  p.model = std::make_shared<const Model>(make_model(std::move(mesh), scene.degree, scene.material, scene.fixed, scene.source));
 
-  if (!scene.gravity.isZero()) p.gravity_force = gravity_load(p.model, scene.gravity);
+  if (!scene.gravity.isZero()) p.gravity_force = gravity_load(*p.model, scene.gravity);
   if (!scene.loads.empty()) {
-    const std::vector<BoundaryFace> faces = boundary_faces(p.model.mesh);
-    p.traction_force = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(p.model.space.num_control_points()));
+    const std::vector<BoundaryFace> faces = boundary_faces(p.model->mesh);
+    p.traction_force = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(p.model->space.num_control_points()));
     for (std::size_t k = 0; k < scene.loads.size(); ++k)
-      p.traction_force += traction_load(p.model, faces, scene.loads[k], static_cast<int>(k), scene.source);
+      p.traction_force += traction_load(*p.model, faces, scene.loads[k], static_cast<int>(k), scene.source);
   }
   for (std::size_t k = 0; k < scene.probes.size(); ++k) {
     const ProbeSpec& probe = scene.probes[k];
-    const auto at = locate_point(p.model.mesh, probe.point);
+    const auto at = locate_point(p.model->mesh, probe.point);
     if (!at) {
       std::ostringstream s;
       s << scene.source << ": probes[" << k << "].point: probe '" << probe.name << "' at ("
@@ -92,9 +92,9 @@ Problem set_up(const Scene& scene, const std::string& out_dir) {
 }
 
 Eigen::VectorXd external_load(const Problem& p) {
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(p.model.num_free());
-  if (p.gravity_force.size()) f += restrict_to_free(p.model, p.gravity_force);
-  if (p.traction_force.size()) f += restrict_to_free(p.model, p.traction_force);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(p.model->num_free());
+  if (p.gravity_force.size()) f += restrict_to_free(*p.model, p.gravity_force);
+  if (p.traction_force.size()) f += restrict_to_free(*p.model, p.traction_force);
   return f;
 }
 

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ namespace bbfem::cli {
 
 struct Problem {
   Scene scene;
-  Model model;
+  std::shared_ptr<const Model> model;  // shared with the mechanical system
   /// External loads over all DOFs: body force of gravity and face tractions,
   /// kept apart so energies can be split.
   Eigen::VectorXd gravity_force;  // zero-sized when the scene has no gravity

@@ -15,7 +15,7 @@
 // damping: backward Euler damps strongly, BDF2 a little, the L-stable ESDIRK
 // barely at this accuracy), and the run time. Exits 0 when every frequency is
 // within 2 % of Euler-Bernoulli.
-#include <bbfem/integrators/stepper.hpp>
+#include <bbfem/integrators/make_integrator.hpp>
 #include <bbfem/fem/probe.hpp>
 #include <bbfem/util/timer.hpp>
 
@@ -32,25 +32,24 @@ struct Measured {
   long steps = 0;
 };
 
-Measured measure(const Model& model, const Eigen::VectorXd& f_ext, const IntegratorSpec& spec, double end) {
+Measured measure(const Model& model, const Eigen::VectorXd& f_ext, const IntegratorOptions& options, double end) {
   MechanicalSystem system(model, MechanicalOptions{}, f_ext);
-  auto klu = make_klu_solver();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_free());
   Timer timer;
-  auto stepper = make_stepper(spec, system, *klu, zero, zero);
+  auto integrator = make_integrator(options, system);
   const ProbeLocation tip = *locate_point(model.mesh, Vec3(1, 0.025, 0.025));
-  Eigen::VectorXd u = zero, v = zero;
+  State state{0.0, zero, zero};
   std::vector<double> t, z;
   const int samples = 1200;
   for (int k = 1; k <= samples; ++k) {
     const double tk = end * k / samples;
-    stepper->advance_to(tk, u, v);
+    integrator->step_to(state, tk);
     t.push_back(tk);
-    z.push_back(evaluate_field(model, tip, expand_from_free(model, u)).z());
+    z.push_back(evaluate_field(model, tip, expand_from_free(model, state.u)).z());
   }
   Measured m;
   m.seconds = timer.seconds();
-  m.steps = stepper->status().steps;
+  m.steps = integrator->summary().steps;
   double mean = 0;
   for (double x : z) mean += x / z.size();
   // Upward zero crossings of z - mean, linearly interpolated.
@@ -90,20 +89,19 @@ int main(int argc, char** argv) {
   const double f1 = 1.8751 * 1.8751 / (2 * M_PI * L * L) * std::sqrt(E * I / (rho * A));
   const double end = 3.5 / f1;
 
-  IntegratorSpec euler;
-  euler.method = IntegratorSpec::Method::implicit_euler;
+  ImplicitEulerOptions euler;
   euler.dt = 1 / (f1 * 200);  // 200 steps per period
-  IntegratorSpec ida;
-  ida.method = IntegratorSpec::Method::ida;
+  IdaOptions ida;
   ida.rtol = rtol;
   ida.atol = rtol * 0.1;  // the tip moves ~1e-2: atol in metres and m/s
-  IntegratorSpec arkode = ida;
-  arkode.method = IntegratorSpec::Method::arkode;
+  ArkodeOptions arkode;
+  arkode.rtol = ida.rtol;
+  arkode.atol = ida.atol;
 
   std::printf("Euler-Bernoulli f1 = %.4f Hz; 3.5 periods; IDA/ARKODE rtol %g\n", f1, rtol);
   std::printf("%-22s %10s %8s %14s %9s %8s\n", "integrator", "f [Hz]", "error", "amplitude decay", "time [s]", "steps");
   bool ok = true;
-  for (const auto& [name, spec] : {std::pair<const char*, IntegratorSpec>{"implicit Euler h=T/200", euler},
+  for (const auto& [name, spec] : {std::pair<const char*, IntegratorOptions>{"implicit Euler h=T/200", euler},
                                    {"IDA (BDF, order <= 2)", ida},
                                    {"ARKODE ESDIRK436L2SA", arkode}}) {
     const Measured m = measure(model, f_ext, spec, end);

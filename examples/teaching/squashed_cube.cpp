@@ -47,8 +47,7 @@ int main(int argc, char** argv) {
   }
   Eigen::VectorXd u = restrict_to_free(model, u_full), v = Eigen::VectorXd::Zero(model.num_free());
 
-  auto klu = make_klu_solver();
-  ImplicitEuler euler(system, *klu, {0.01, false, 1e-8, 20});
+  ImplicitEuler euler(system, {0.01, false, 1e-8, 20});
   double height = 0;
   for (int step = 1; step <= 400; ++step) {
     euler.step(u, v);

@@ -59,9 +59,8 @@ int main(int argc, char** argv) {
   const std::string out = "twisted_bar_out";
   std::filesystem::create_directories(out);
   std::vector<std::pair<double, std::string>> frames;
-  auto klu = make_klu_solver();
   const double dt = 0.002;
-  ImplicitEuler euler(system, *klu, {dt, true, 1e-8, 20});
+  ImplicitEuler euler(system, {dt, true, 1e-8, 20});
   double angle = end_angle();
   std::printf("t = 0.00  end angle %+7.2f deg\n", angle);
   for (int step = 1; step <= 1000; ++step) {

@@ -81,7 +81,7 @@ void require_inverted_at_most(const MechanicalSystem& system, int max_inverted) 
 }
 
 std::string solve_failure(const char* function, int flag, const std::string& flag_name, double t,
-                          const StepperStatus& st, const ErrorMessage& message, const CallbackGuard& guard) {
+                          const IntegratorSummary& st, const ErrorMessage& message, const CallbackGuard& guard) {
   std::ostringstream s;
   s << function << " failed with flag " << flag << " (" << flag_name << ") at t = " << t << ", after " << st.steps
     << " steps, " << st.newton_iterations << " Newton iterations, " << st.convergence_failures
@@ -107,22 +107,6 @@ double damping_work(MechanicalSystem& system, double a, double b,
     sum += w * system.dissipation_power(yv.head(n), yv.tail(n));
   }
   return half * sum;
-}
-
-void step_with_dissipation(MechanicalSystem& system, double t_out, long max_steps, const OneStepper& integrator,
-                           N_Vector y, DissipationLedger& ledger) {
-  const long steps_before = integrator.steps();
-  for (;;) {
-    const double tn = integrator.current_time();
-    if (tn > ledger.t_done) {
-      const double b = std::min(tn, t_out);
-      ledger.dissipated += damping_work(system, ledger.t_done, b, integrator.dense, y);
-      ledger.t_done = b;
-    }
-    if (tn >= t_out) return;
-    if (integrator.steps() - steps_before >= max_steps) integrator.too_much_work(tn);
-    integrator.step();
-  }
 }
 
 // ---- The timed KLU ----
@@ -173,8 +157,6 @@ int timed_free(SUNLinearSolver S) {
 }
 
 }  // namespace
-
-const char* ordering_name(KluOrdering ordering) { return ordering == KluOrdering::amd ? "amd" : "colamd"; }
 
 LinearSolverPtr make_timed_klu(N_Vector y, SUNMatrix A, KluOrdering ordering, SUNContext context,
                                LinearSolverTimes* times) {

@@ -1,17 +1,18 @@
-// What the SUNDIALS adapters share (SUNDIALS 6.x API): RAII owners of the
-// C handles, the one check() that turns a negative return flag into an
+// The SUNDIALS plumbing of the adapters (SUNDIALS 6.x API): RAII owners of
+// the C handles, the one check() that turns a negative return flag into an
 // exception naming the function, the guard that keeps exceptions from
-// crossing a C callback, a KLU linear solver that times its phases, and the
-// fixed pattern of the 2n x 2n matrices of the first-order form y = [u; v].
+// crossing a C callback, a KLU linear solver that times its phases (the
+// full2n reference), and the fixed pattern of the 2n x 2n matrices of the
+// first-order form y = [u; v].
 //
-// Internal to integrators/: the steppers' own headers include no SUNDIALS
+// Internal to integrators/: the integrators' own headers include no SUNDIALS
 // header, so nothing outside the adapters depends on the 2n x 2n matrices.
 #pragma once
 
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/linalg/sparse_matrix.hpp>
-#include <bbfem/integrators/stepper.hpp>
+#include <bbfem/integrators/time_integrator.hpp>
 #include <bbfem/util/error.hpp>
 
 #include <Eigen/Core>
@@ -126,7 +127,7 @@ void require_inverted_at_most(const MechanicalSystem& system, int max_inverted);
 /// 12 convergence failures, 3 error-test failures: <SUNDIALS' message>",
 /// with the reason of the last recoverable callback failure when there was one.
 std::string solve_failure(const char* function, int flag, const std::string& flag_name, double t,
-                          const StepperStatus& status, const ErrorMessage& message, const CallbackGuard& guard);
+                          const IntegratorSummary& summary, const ErrorMessage& message, const CallbackGuard& guard);
 
 // ---- Energy dissipated by damping ----
 
@@ -138,31 +139,6 @@ std::string solve_failure(const char* function, int flag, const std::string& fla
 /// trapezoid over output times would not be.
 double damping_work(MechanicalSystem& system, double a, double b,
                     const std::function<void(double, N_Vector)>& dense, N_Vector y);
-
-/// What an adaptive integrator lends to step_with_dissipation.
-struct OneStepper {
-  std::function<double()> current_time;             // t_n, the end of the last step
-  std::function<long()> steps;                      // steps taken so far
-  std::function<void()> step;                       // one internal step towards t_out (ONE_STEP mode)
-  std::function<void(double, N_Vector)> dense;      // [u; v](t) within the last step
-  std::function<void(double)> too_much_work;        // throws the integrator's TOO_MUCH_WORK failure at t_n
-};
-
-/// The damping work integrated so far: up to t_done, which is the latest
-/// output time (or less after a failure).
-struct DissipationLedger {
-  double t_done = 0;
-  double dissipated = 0;
-};
-
-/// Steps one internal step at a time until t_n >= t_out, adding the damping
-/// work of each step's part in [t_done, t_out] (the rest of the last step is
-/// added by the next call), and fails like the integrator's normal mode
-/// after max_steps steps in this call. The caller then takes y(t_out) from
-/// its normal mode, which does not step again: the steps and outputs are
-/// those of the normal mode alone. y: work space of length 2n.
-void step_with_dissipation(MechanicalSystem& system, double t_out, long max_steps, const OneStepper& integrator,
-                           N_Vector y, DissipationLedger& ledger);
 
 // ---- Linear solves ----
 
@@ -181,8 +157,6 @@ struct LinearSolverTimes {
 /// pivot order and factors fresh again when the condition estimate degrades.
 LinearSolverPtr make_timed_klu(N_Vector y, SUNMatrix A, KluOrdering ordering, SUNContext context,
                                LinearSolverTimes* times);
-
-const char* ordering_name(KluOrdering ordering);
 
 // ---- The 2n x 2n matrices of y = [u; v] ----
 

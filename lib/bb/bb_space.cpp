@@ -1,4 +1,5 @@
 #include <bbfem/bb/bb_space.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <algorithm>
 #include <stdexcept>
@@ -7,7 +8,7 @@ namespace bbfem {
 
 BBSpace make_bb_space(const TetMesh& mesh, int degree) {
   if (degree != 1 && degree != 2)
-    throw std::invalid_argument("make_bb_space: degree must be 1 or 2");
+    throw InputError("make_bb_space: degree must be 1 or 2");
   BBSpace s;
   s.degree = degree;
   s.nodes_per_element = degree == 1 ? 4 : 10;

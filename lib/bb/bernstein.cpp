@@ -1,4 +1,5 @@
 #include <bbfem/bb/bernstein.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <algorithm>
 #include <cassert>
@@ -48,7 +49,7 @@ struct Tables {
 };
 
 const Tables& tables(int p) {
-  if (p < 0 || p > kMaxDegree) throw std::invalid_argument("Bernstein degree out of range");
+  if (p < 0 || p > kMaxDegree) throw InputError("Bernstein degree out of range");
   static Tables cache[kMaxDegree + 1];
   static std::once_flag once[kMaxDegree + 1];
   std::call_once(once[p], [p] {

@@ -1,4 +1,5 @@
 #include <bbfem/fem/boundary.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <Eigen/Geometry>
 
@@ -70,7 +71,7 @@ Eigen::VectorXd traction_load(const Model& model, const std::vector<BoundaryFace
   if (selected.empty()) {
     std::ostringstream s;
     s << source << ": loads[" << index << "]: no boundary face lies inside the region";
-    throw std::runtime_error(s.str());
+    throw InputError(s.str());
   }
   const Eigen::Vector3d traction = load.total_force / total_area;
   const double weight = factorial(p) * 2.0 / factorial(p + 2);

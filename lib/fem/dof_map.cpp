@@ -1,4 +1,5 @@
 #include <bbfem/fem/dof_map.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <stdexcept>
 
@@ -6,7 +7,7 @@ namespace bbfem {
 
 DofMap make_dof_map(int num_nodes, const std::vector<bool>& clamped) {
   if (clamped.size() != 3 * static_cast<std::size_t>(num_nodes))
-    throw std::invalid_argument("make_dof_map: clamped must have 3 entries per node");
+    throw InputError("make_dof_map: clamped must have 3 entries per node");
   DofMap map;
   map.free_index.resize(clamped.size());
   for (std::size_t i = 0; i < clamped.size(); ++i)

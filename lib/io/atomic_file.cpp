@@ -1,4 +1,5 @@
 #include <bbfem/io/atomic_file.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <atomic>
 #include <cerrno>
@@ -42,11 +43,11 @@ std::string errno_text() {
 
 AtomicFile::AtomicFile(const std::string& path)
     : path_(path), tmp_path_(path + ".tmp." + unique_tag()) {
-  if (path.empty()) throw std::runtime_error("AtomicFile: empty output path");
+  if (path.empty()) throw Error("AtomicFile: empty output path");
   errno = 0;
   out_.open(tmp_path_, std::ios::out | std::ios::binary | std::ios::trunc);
   if (!out_.is_open())
-    throw std::runtime_error(path_ + ": cannot create the file (temporary " + tmp_path_ + ")" +
+    throw Error(path_ + ": cannot create the file (temporary " + tmp_path_ + ")" +
                              errno_text());
   out_.imbue(std::locale::classic());
 }
@@ -59,14 +60,14 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::commit() {
-  if (committed_) throw std::runtime_error(path_ + ": AtomicFile committed twice");
-  if (failed_) throw std::runtime_error(path_ + ": AtomicFile commit after a failed commit");
+  if (committed_) throw Error(path_ + ": AtomicFile committed twice");
+  if (failed_) throw Error(path_ + ": AtomicFile commit after a failed commit");
   const auto fail = [this](const std::string& what) {
     failed_ = true;
     if (out_.is_open()) out_.close();
     std::error_code ec;
     fs::remove(tmp_path_, ec);
-    throw std::runtime_error(path_ + ": " + what);
+    throw Error(path_ + ": " + what);
   };
   errno = 0;
   out_.flush();

@@ -1,4 +1,5 @@
 #include <bbfem/io/vtu_writer.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <bbfem/io/atomic_file.hpp>
 
@@ -20,13 +21,13 @@ void check_space(const BBSpace& space, const TetMesh& mesh, const std::string& p
   if ((space.degree != 1 && space.degree != 2) ||
       space.nodes_per_element != (space.degree == 1 ? 4 : 10) ||
       space.num_elements() != mesh.num_tets() || space.rest_positions.size() != expected_cp)
-    throw std::invalid_argument("write_vtu: " + path + ": the BB space does not match the mesh");
+    throw InputError("write_vtu: " + path + ": the BB space does not match the mesh");
 }
 
 void check_vector(const char* name, std::size_t size, std::size_t expected,
                   const std::string& path) {
   if (size != 0 && size != expected)
-    throw std::invalid_argument("write_vtu: " + path + ": " + name + " has " +
+    throw InputError("write_vtu: " + path + ": " + name + " has " +
                                 std::to_string(size) + " entries, expected " +
                                 std::to_string(expected));
 }
@@ -35,7 +36,7 @@ void check_finite(const char* name, const double* v, std::size_t n, int per_item
                   const char* item, const std::string& path) {
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i]))
-      throw std::runtime_error(path + ": " + name + " has a non-finite value at " + item + " " +
+      throw Error(path + ": " + name + " has a non-finite value at " + item + " " +
                                std::to_string(i / per_item));
 }
 
@@ -76,7 +77,7 @@ std::string xml_escape(const std::string& s) {
 Eigen::VectorXd bb_to_lagrange_nodes(const BBSpace& space, const Eigen::VectorXd& coeffs) {
   const int ncp = space.num_control_points();
   if (coeffs.size() != 3 * static_cast<Eigen::Index>(ncp))
-    throw std::invalid_argument("bb_to_lagrange_nodes: " + std::to_string(coeffs.size()) +
+    throw InputError("bb_to_lagrange_nodes: " + std::to_string(coeffs.size()) +
                                 " coefficients, expected 3 x " + std::to_string(ncp));
   Eigen::VectorXd out = coeffs;
   if (space.degree == 1) return out;
@@ -176,7 +177,7 @@ void write_pvd(const std::string& path,
                const std::vector<std::pair<double, std::string>>& frames) {
   for (std::size_t k = 0; k < frames.size(); ++k)
     if (!std::isfinite(frames[k].first))
-      throw std::runtime_error(path + ": frame " + std::to_string(k) + " has a non-finite time");
+      throw Error(path + ": frame " + std::to_string(k) + " has a non-finite time");
   AtomicFile file(path);
   std::ostream& os = file.stream();
   os.precision(17);

@@ -1,4 +1,5 @@
 #include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/mesh/details/mesh_io_detail.hpp>
@@ -114,7 +115,7 @@ Tokenizer::Quoted Tokenizer::quoted_on_line(std::string_view& out) {
 }
 
 void fail_at(const std::string& source, LineNumber line, const std::string& what) {
-  throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
+  throw InputError(source + ":" + std::to_string(line) + ": " + what);
 }
 
 void warn(std::vector<std::string>* warnings, const std::string& source, LineNumber line,
@@ -142,7 +143,7 @@ std::string read_all(std::istream& in, const std::string& source) {
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer), in.gcount() > 0)
     text.append(buffer, static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw std::runtime_error(source + ": read error");
+  if (in.bad()) throw InputError(source + ": read error");
   return text;
 }
 
@@ -587,18 +588,18 @@ constexpr const char* kWriteFormats = ".mesh or .vtu";
 [[noreturn]] void unsupported_format(const std::string& path, const std::string& ext,
                                      const char* expected) {
   if (ext.empty())
-    throw std::runtime_error(path + ": unsupported mesh format: no file extension (expected " +
+    throw InputError(path + ": unsupported mesh format: no file extension (expected " +
                              expected + ")");
-  throw std::runtime_error(path + ": unsupported mesh format '" + shown(ext) + "' (expected " +
+  throw InputError(path + ": unsupported mesh format '" + shown(ext) + "' (expected " +
                            expected + ")");
 }
 
 std::ifstream open_for_reading(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
-    throw std::runtime_error(path + ": cannot read: is a directory");
+    throw InputError(path + ": cannot read: is a directory");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   return in;
 }
 

@@ -1,4 +1,5 @@
 #include <bbfem/mesh/mesh_quality.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <Eigen/Geometry>
 
@@ -55,7 +56,7 @@ void check_indices(const TetMesh& mesh) {
         std::ostringstream s;
         s << "mesh_quality: tetrahedron " << t << " has vertex index " << v << " outside [0, "
           << mesh.num_vertices() << ")";
-        throw std::invalid_argument(s.str());
+        throw InputError(s.str());
       }
 }
 
@@ -121,8 +122,8 @@ int connected_components(const TetMesh& mesh) {
 }
 
 MeshQuality mesh_quality(const TetMesh& mesh, const MeshQualityOptions& options) {
-  if (mesh.vertices.empty()) throw std::invalid_argument("mesh_quality: the mesh has no vertices");
-  if (options.histogram_bins < 1) throw std::invalid_argument("mesh_quality: histogram_bins must be >= 1");
+  if (mesh.vertices.empty()) throw InputError("mesh_quality: the mesh has no vertices");
+  if (options.histogram_bins < 1) throw InputError("mesh_quality: histogram_bins must be >= 1");
   check_indices(mesh);
   MeshQuality q;
   q.vertices = mesh.num_vertices();

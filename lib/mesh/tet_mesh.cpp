@@ -1,4 +1,5 @@
 #include <bbfem/mesh/tet_mesh.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <Eigen/Geometry>
 
@@ -27,7 +28,7 @@ double tet_volume(const TetMesh& mesh, int t) {
 
 namespace {
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw std::runtime_error(source + ": " + what);
+  throw InputError(source + ": " + what);
 }
 }  // namespace
 
@@ -111,9 +112,9 @@ int remove_unused_vertices(TetMesh& mesh) {
 
 TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells, const Vec3& origin) {
   if (cells[0] < 1 || cells[1] < 1 || cells[2] < 1)
-    throw std::invalid_argument("box_mesh: cells must be at least 1 in each direction");
+    throw InputError("box_mesh: cells must be at least 1 in each direction");
   if (!(size.array() > 0).all() || !size.allFinite())
-    throw std::invalid_argument("box_mesh: size must be positive and finite");
+    throw InputError("box_mesh: size must be positive and finite");
   TetMesh mesh;
   const int nx = cells[0] + 1, ny = cells[1] + 1, nz = cells[2] + 1;
   mesh.vertices.reserve(static_cast<std::size_t>(nx) * ny * nz);

@@ -1,6 +1,7 @@
 // The CGAL-free half of surface meshing: options, the cache, and the
 // dispatch to lib/meshing/details/mesh_3.cpp (compiled only with BBFEM_HAVE_CGAL).
 #include <bbfem/meshing/surface_mesher.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/util/timer.hpp>
@@ -19,7 +20,7 @@ namespace bbfem {
 namespace {
 
 [[noreturn]] void no_cgal(const std::string& path) {
-  throw std::runtime_error(path + ": surface meshing needs CGAL, and this build has no CGAL (configure with -DBBFEM_WITH_CGAL=ON)");
+  throw InputError(path + ": surface meshing needs CGAL, and this build has no CGAL (configure with -DBBFEM_WITH_CGAL=ON)");
 }
 
 // Bump when a change of the meshing code changes its output, so that stale
@@ -52,7 +53,7 @@ std::string surface_mesher_version() {
 
 void check_surface_mesh_options(const SurfaceMeshOptions& o, const std::string& source) {
   auto fail = [&](const std::string& what) {
-    throw std::invalid_argument(source + ": " + what);
+    throw InputError(source + ": " + what);
   };
   auto size = [&](double v, const char* name) {
     if (!std::isfinite(v) || v < 0) fail(std::string(name) + " must be a finite length >= 0 (0: automatic)");
@@ -113,14 +114,14 @@ std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
 
 std::uint64_t surface_mesh_key(const std::string& path, const SurfaceMeshOptions& o) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open the surface file");
+  if (!in) throw InputError(path + ": cannot open the surface file");
   std::uint64_t h = fnv1a64(nullptr, 0);
   std::vector<char> buf(1 << 16);
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     h = fnv1a64(buf.data(), static_cast<std::size_t>(in.gcount()), h);
   }
-  if (in.bad()) throw std::runtime_error(path + ": cannot read the surface file");
+  if (in.bad()) throw InputError(path + ": cannot read the surface file");
   // The options as given (0 = automatic is a choice of its own: the default
   // depends only on the file, which is hashed already).
   std::ostringstream s;
@@ -181,7 +182,7 @@ CachedSurfaceMesh mesh_surface_cached(const std::string& path, const SurfaceMesh
     std::error_code ec;
     fs::create_directories(fs::path(result.cache_file).parent_path(), ec);
     if (ec)
-      throw std::runtime_error(fs::path(result.cache_file).parent_path().string() +
+      throw InputError(fs::path(result.cache_file).parent_path().string() +
                                ": cannot create the mesh cache folder (" + ec.message() + ")");
     write_mesh(result.mesh, result.cache_file);
   }

@@ -2,6 +2,7 @@
 // work starts, and every message names the file and the key (as a dotted path
 // with [N] indices) so that a user can find the mistake without reading code.
 #include <bbfem/scene/scene.hpp>
+#include <bbfem/util/error.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -118,7 +119,7 @@ class Where {
   Where index(std::size_t i) const { return {source_, path_ + "[" + std::to_string(i) + "]"}; }
 
   [[noreturn]] void fail(const std::string& problem) const {
-    throw std::runtime_error(source_ + ": " + (path_.empty() ? "" : path_ + ": ") + problem);
+    throw InputError(source_ + ": " + (path_.empty() ? "" : path_ + ": ") + problem);
   }
 
  private:
@@ -524,7 +525,7 @@ json parse_json(const std::string& text, const std::string& source) {
     std::string reason = e.what();
     const auto colon = reason.find(": ", reason.find("parse error"));
     if (colon != std::string::npos) reason = reason.substr(colon + 2);
-    throw std::runtime_error(source + ":" + line_col(text, e.byte == 0 ? 0 : e.byte - 1) +
+    throw InputError(source + ":" + line_col(text, e.byte == 0 ? 0 : e.byte - 1) +
                              ": invalid JSON: " + reason);
   } catch (const json::exception& e) {
     // Number overflow (out_of_range.406: "number overflow parsing '1e999'")
@@ -539,7 +540,7 @@ json parse_json(const std::string& text, const std::string& source) {
       const auto at = text.find(literal);
       if (!literal.empty() && at != std::string::npos) where = ":" + line_col(text, at);
     }
-    throw std::runtime_error(source + where + ": invalid JSON: " + reason);
+    throw InputError(source + where + ": invalid JSON: " + reason);
   }
 }
 
@@ -572,7 +573,7 @@ bool split_key_path(const std::string& path, std::vector<PathStep>& steps) {
 
 void apply_override(json& root, const std::string& text) {
   const auto fail = [&](const std::string& problem) {
-    throw std::runtime_error("--set '" + text + "': " + problem);
+    throw InputError("--set '" + text + "': " + problem);
   };
   const auto eq = text.find('=');
   std::vector<PathStep> steps;
@@ -610,7 +611,7 @@ void apply_override(json& root, const std::string& text) {
 }
 
 [[noreturn]] void unsupported(const Scene& scene, const std::string& key, const std::string& what) {
-  throw std::runtime_error(scene.source + ": " + key + ": " + what + " is not supported yet");
+  throw InputError(scene.source + ": " + key + ": " + what + " is not supported yet");
 }
 
 }  // namespace
@@ -629,10 +630,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   std::ifstream in;
   // A directory opens as a stream on Linux but reads nothing.
   if (!fs::is_directory(path, ec)) in.open(path, std::ios::binary);
-  if (!in.is_open()) throw std::runtime_error(path + ": cannot open scene file");
+  if (!in.is_open()) throw InputError(path + ": cannot open scene file");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": cannot open scene file");
+  if (in.bad()) throw InputError(path + ": cannot open scene file");
   return parse_scene(text.str(), path, fs::path(path).parent_path().string(), overrides);
 }
 
@@ -645,7 +646,7 @@ void check_supported(const Scene& s) {
     unsupported(s, "material.model", "a static solve with '" + name_of(kModels, s.material.model) + "'");
   // What only a time-dependent run uses is an error rather than ignored.
   const auto not_static = [&](const std::string& key) {
-    throw std::runtime_error(s.source + ": " + key + ": does not apply to method 'static'");
+    throw InputError(s.source + ": " + key + ": does not apply to method 'static'");
   };
   if (s.damping_mass != 0) not_static("damping.mass");
   if (s.damping_stiffness != 0) not_static("damping.stiffness");

@@ -6,6 +6,7 @@
 // optimisation steps are separate calls chosen at run time rather than
 // make_mesh_3 parameter packs, which would instantiate per combination).
 #include <bbfem/meshing/surface_mesher.hpp>
+#include <bbfem/util/error.hpp>
 #include <bbfem/util/timer.hpp>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -58,7 +59,7 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 using Polygon = std::vector<std::size_t>;
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw std::runtime_error(path + ": " + what);
+  throw InputError(path + ": " + what);
 }
 
 std::string plural(std::size_t n, const std::string& one, const std::string& many) {

@@ -1,0 +1,103 @@
+#include "integrator_setup.hpp"
+
+namespace bbfem::cli {
+
+MechanicalOptions mechanical_options(const Scene& s) {
+  MechanicalOptions o;
+  switch (s.integrator.tangent) {
+    case IntegratorSpec::Tangent::warped: o.tangent = CorotationTangent::warped; break;
+    case IntegratorSpec::Tangent::exact: o.tangent = CorotationTangent::exact; break;
+    case IntegratorSpec::Tangent::projected: o.tangent = CorotationTangent::projected; break;
+  }
+  o.damping_mass = s.damping_mass;
+  o.damping_stiffness = s.damping_stiffness;
+  return o;
+}
+
+namespace {
+/// The keys IDA and ARKODE share.
+template <class Options>
+Options adaptive_options(const IntegratorSpec& spec) {
+  Options o;
+  o.rtol = spec.rtol;
+  o.atol = spec.atol;
+  o.max_step = spec.max_step;
+  o.full2n = spec.linear_solver == IntegratorSpec::LinearSolver::full2n;
+  return o;
+}
+}  // namespace
+
+IntegratorOptions integrator_options(const IntegratorSpec& spec) {
+  switch (spec.method) {
+    case IntegratorSpec::Method::ida: {
+      IdaOptions o = adaptive_options<IdaOptions>(spec);
+      o.max_order = spec.max_order;
+      return o;
+    }
+    case IntegratorSpec::Method::arkode: {
+      ArkodeOptions o = adaptive_options<ArkodeOptions>(spec);
+      o.table = spec.table;
+      return o;
+    }
+    case IntegratorSpec::Method::implicit_euler: {
+      ImplicitEulerOptions o;
+      o.dt = spec.dt;
+      o.full_newton = spec.newton == IntegratorSpec::Newton::full;
+      o.tol = spec.tol;
+      o.max_iterations = spec.max_newton_iterations;
+      return o;
+    }
+    case IntegratorSpec::Method::static_solve: break;
+  }
+  throw InputError("integrator.method: 'static' is not a time integrator");
+}
+
+namespace {
+const char* newton_systems(bool full2n) {
+  return full2n ? "SUNLinSol_KLU on the 2n x 2n Newton matrix"
+                : "condensed to the n x n effective matrix, solved by the bbfem linear solver";
+}
+}  // namespace
+
+nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeIntegrator& integrator) {
+  return std::visit(
+      [&](const auto& o) -> nlohmann::json {
+        using O = std::decay_t<decltype(o)>;
+        if constexpr (std::is_same_v<O, ImplicitEulerOptions>) {
+          return {{"dt", o.dt},
+                  {"newton", o.full_newton ? "full" : "linearized"},
+                  {"tol", o.tol},
+                  {"max_newton_iterations", o.max_iterations}};
+        } else if constexpr (std::is_same_v<O, IdaOptions>) {
+          return {{"rtol", o.rtol},
+                  {"atol", o.atol},
+                  {"max_order", o.max_order},
+                  {"max_step", o.max_step},
+                  {"linear_solver", o.full2n ? "full2n" : "klu"},
+                  {"newton_systems", newton_systems(o.full2n)},
+                  {"jacobian", o.jacobian_every_step ? "every step"
+                                                     : "when cj changes by a factor outside (0.6, 1.67) or "
+                                                       "Newton fails (SUNDIALS default)"},
+                  {"max_inverted_elements", o.max_inverted_elements}};
+        } else {
+          nlohmann::json s = {{"rtol", o.rtol},
+                              {"atol", o.atol},
+                              {"table", o.table},
+                              {"order", integrator.summary().last_order},
+                              {"max_step", o.max_step},
+                              {"linear_solver", o.full2n ? "full2n" : "klu"},
+                              {"newton_systems", newton_systems(o.full2n)},
+                              {"mass_matrix", "diag(I, M) factored once"},
+                              {"jacobian", o.jacobian_every_step
+                                               ? "every step"
+                                               : "ARKODE default (K every 51 steps or after a convergence failure; "
+                                                 "setup every 20 steps or when gamma changes by more than 20%)"},
+                              {"max_inverted_elements", o.max_inverted_elements}};
+          if (o.fixed_step > 0) s["fixed_step"] = o.fixed_step;
+          return s;
+        }
+      },
+      options);
+}
+
+}  // namespace bbfem::cli

@@ -1,0 +1,26 @@
+// The scene's integrator and system choices as the library's plain values:
+// the one place where scene keys become MechanicalOptions and the options
+// of a time integrator, and where the settings in use are written back for
+// stats.json.
+#pragma once
+
+#include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/integrators/make_integrator.hpp>
+#include <bbfem/scene/scene.hpp>
+
+#include <nlohmann/json.hpp>
+
+namespace bbfem::cli {
+
+/// The damping and tangent choices of the scene (the material itself is the
+/// model's).
+MechanicalOptions mechanical_options(const Scene& scene);
+
+/// The options of integrator.method (implicit-euler, ida or arkode) for the
+/// integrator block `spec`.
+IntegratorOptions integrator_options(const IntegratorSpec& spec);
+
+/// The method's settings as they are used, for stats.json.
+nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeIntegrator& integrator);
+
+}  // namespace bbfem::cli

@@ -1,0 +1,183 @@
+#include <bbfem/integrators/details/sundials_adapter.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <utility>
+
+namespace bbfem::sundials {
+
+namespace {
+
+IntegratorSummary& operator+=(IntegratorSummary& a, const IntegratorSummary& b) {
+  a.steps += b.steps;
+  a.newton_iterations += b.newton_iterations;
+  a.jacobian_evaluations += b.jacobian_evaluations;
+  a.linear_setups += b.linear_setups;
+  a.linear_iterations += b.linear_iterations;
+  a.error_test_failures += b.error_test_failures;
+  a.convergence_failures += b.convergence_failures;
+  a.seconds_factorization += b.seconds_factorization;
+  a.seconds_solve += b.seconds_solve;
+  return a;
+}
+
+}  // namespace
+
+void validate_common(const std::string& options, double rtol, double atol, double max_step, long max_steps) {
+  const auto require = [&](bool ok, const char* field, const char* what) {
+    if (!ok) throw InputError(options + "::" + field + ": " + what, {}, 0, field);
+  };
+  require(rtol > 0, "rtol", "must be > 0");
+  require(atol > 0, "atol", "must be > 0");
+  require(max_step >= 0, "max_step", "must be >= 0 (0: no limit)");
+  require(max_steps >= 1, "max_steps", "must be >= 1");
+}
+
+std::string take_flag_name(char* name) {
+  std::string s = name ? name : "?";
+  std::free(name);
+  return s;
+}
+
+Adapter::Adapter(MechanicalSystem& s, std::string name, long max_steps, int max_inverted)
+    : system(s),
+      n(s.size()),
+      context(make_context()),
+      name_(std::move(name)),
+      max_steps_(max_steps),
+      max_inverted_(max_inverted) {
+  y = make_vector(2 * n, context.get());
+  if (system.has_damping()) dense_y = make_vector(2 * n, context.get());
+}
+
+Adapter::~Adapter() = default;
+
+void Adapter::forces(const double* y_data) {
+  const Eigen::Map<const Eigen::VectorXd> yv(y_data, 2 * n);
+  require_finite(yv);
+  u = yv.head(n);
+  v = yv.tail(n);
+  system.internal_force(u, f);  // refreshes the rotations
+  require_inverted_at_most(system, max_inverted_);
+  work = f - system.external_force();
+  if (system.has_damping()) {
+    system.damping_force(u, v, damping);
+    work += damping;
+  }
+}
+
+bool Adapter::update_tangent(const double* y_data, bool reuse) {
+  if (reuse && tangent_valid) return false;
+  if (system.is_linear() && tangent_valid) return true;  // K never changes
+  const Eigen::Map<const Eigen::VectorXd> yv(y_data, 2 * n);
+  require_finite(yv);
+  u = yv.head(n);
+  system.internal_force_and_tangent(u, f, K);
+  tangent_valid = true;
+  return true;
+}
+
+IntegratorSummary Adapter::summary() const {
+  IntegratorSummary s = carried_;
+  if (started_) {
+    const IntegratorSummary now = integrator_counters();
+    s += now;
+    s.last_step = now.last_step;
+    s.last_order = now.last_order;
+  }
+  add_linear_counters(s);
+  s.restarts = restarts_;
+  return s;
+}
+
+void Adapter::fail(const char* function, int flag) {
+  const double t = started_ ? current_time() : last_.t;
+  const IntegratorSummary s = summary();
+  throw IntegrationError(solve_failure(function, flag, flag_name(flag), t, s, message, guard), t, s);
+}
+
+void Adapter::solve(double t_out, bool one_step, double* t_reached) {
+  const int flag = advance(t_out, one_step, t_reached);
+  guard.rethrow_if_any();
+  if (flag < 0) fail(solve_function(), flag);
+}
+
+/// ONE_STEP steps until t_n >= t_out, adding the damping work of each
+/// step's part in [t_done, t_out] (the rest of the last step is added by
+/// the next call), failing like the normal mode after max_steps steps in
+/// this call; then the normal mode returns y(t_out) from the interpolant
+/// without stepping, so the steps and outputs are those of the normal mode.
+void Adapter::step_with_dissipation(double t_out, double* t_reached) {
+  const auto dense_at = [&](double tq, N_Vector out) {
+    const int flag = dense(tq, out);
+    guard.rethrow_if_any();  // ARKODE's Hermite interpolant of degree > 3 evaluates fi
+    if (flag < 0) fail(dense_function(), flag);
+  };
+  const long steps_before = current_steps();
+  for (;;) {
+    const double tn = current_time();
+    if (tn > ledger_.t_done) {
+      const double b = std::min(tn, t_out);
+      ledger_.dissipated += damping_work(system, ledger_.t_done, b, dense_at, dense_y.get());
+      ledger_.t_done = b;
+    }
+    if (tn >= t_out) break;
+    if (current_steps() - steps_before >= max_steps_) {
+      message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
+      fail(solve_function(), too_much_work_flag());
+    }
+    double t_step = 0;
+    solve(t_out, true, &t_step);
+  }
+  solve(t_out, false, t_reached);
+}
+
+void Adapter::step_to(State& state, double t_out) {
+  if (state.u.size() != n || state.v.size() != n)
+    throw InputError(name_ + ": step_to: the state has " + std::to_string(state.u.size()) + " displacements and " +
+                     std::to_string(state.v.size()) + " velocities, expected " + std::to_string(n) +
+                     " (the free DOFs)");
+  if (!(t_out >= state.t))
+    throw InputError(name_ + ": step_to: t_out = " + std::to_string(t_out) + " is before the state's t = " +
+                     std::to_string(state.t));
+  const bool continues = started_ && state.t == last_.t && state.u == last_.u && state.v == last_.v;
+  if (!continues) {
+    view(y.get()) << state.u, state.v;
+    if (started_) {
+      carried_ += integrator_counters();
+      ++restarts_;
+    }
+    start(state.t, !started_);
+    started_ = true;
+    ledger_.t_done = state.t;
+  }
+  if (t_out > state.t) {
+    message.text.clear();
+    double t_reached = state.t;
+    try {
+      if (system.has_damping()) {
+        step_with_dissipation(t_out, &t_reached);
+      } else {
+        solve(t_out, false, &t_reached);  // steps past t_out and interpolates y(t_out)
+      }
+    } catch (...) {
+      // The state at the last time the integrator reached; passing it
+      // back restarts from there.
+      const auto yv = view(y.get());
+      state.t = current_time();
+      state.u = yv.head(n);
+      state.v = yv.tail(n);
+      last_.t = std::numeric_limits<double>::quiet_NaN();
+      throw;
+    }
+  }
+  const auto yv = view(y.get());
+  state.t = t_out;
+  state.u = yv.head(n);
+  state.v = yv.tail(n);
+  last_ = state;
+}
+
+}  // namespace bbfem::sundials

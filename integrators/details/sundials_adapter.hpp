@@ -1,0 +1,113 @@
+// What the IDA and ARKODE adapters share beyond the plumbing of
+// sundials_support.hpp: the state semantics of TimeIntegrator::step_to
+// (continue from the state the last call returned, restart from any other),
+// the stepping loop that integrates the damping work over every internal
+// step, the failure that names the function, its flag and the counters, the
+// force and tangent evaluations behind the residual / right-hand side and the
+// Newton matrices, and the summary that stays cumulative over restarts.
+//
+// Each adapter derives from Adapter (its Impl) and supplies the hooks: how
+// to (re)start at a state, one call of its solve function, its current
+// time, step count, dense output, counters and flag names.
+#pragma once
+
+#include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/integrators/details/sundials_support.hpp>
+#include <bbfem/integrators/time_integrator.hpp>
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace bbfem::sundials {
+
+/// Checks the settings both adapters have; InputError names the option as
+/// "<options>::<field>" (options: "IdaOptions", "ArkodeOptions").
+void validate_common(const std::string& options, double rtol, double atol, double max_step, long max_steps);
+
+/// The name SUNDIALS returns malloc'ed (IDAGetReturnFlagName,
+/// ARKStepGetReturnFlagName), as a string; frees it.
+std::string take_flag_name(char* name);
+
+class Adapter {
+ public:
+  /// `name` ("IDA", "ARKODE") prefixes input errors; max_steps is the step
+  /// budget per step_to call, max_inverted the inverted-element limit of
+  /// the force evaluations (< 0: none).
+  Adapter(MechanicalSystem& system, std::string name, long max_steps, int max_inverted);
+  virtual ~Adapter();
+  Adapter(const Adapter&) = delete;
+  Adapter& operator=(const Adapter&) = delete;
+
+  /// TimeIntegrator::step_to (see time_integrator.hpp).
+  void step_to(State& state, double t_out);
+  double dissipated() const { return ledger_.dissipated; }
+  /// Counters of every (re)start so far plus the linear solver's.
+  IntegratorSummary summary() const;
+
+  MechanicalSystem& system;
+  const int n;
+  CallbackGuard guard;
+  ErrorMessage message;
+  Context context;
+  Vector y;        // [u; v], the state SUNDIALS integrates and returns
+  Vector dense_y;  // y(t) at the quadrature nodes, only with damping
+
+  // Work space of the callbacks.
+  Eigen::VectorXd u, v, f, work, damping;
+  CscMatrix K;  // the tangent at the latest Jacobian evaluation
+  bool tangent_valid = false;
+
+  /// work = D v + f(u) - f_ext at y = [u; v] (y of length 2n), the part of
+  /// the residual both forms share; refreshes the rotations. Throws
+  /// RecoverableError for a non-finite y or too many inverted elements.
+  void forces(const double* y_data);
+  /// Evaluates K = K(u) of y (which refreshes a rotating D too) unless
+  /// `reuse` and K is there; a linear material's K is evaluated once.
+  /// Returns whether K is fresh.
+  bool update_tangent(const double* y_data, bool reuse);
+  /// Forgets K (for the diagnostics, which evaluate at other states).
+  void invalidate_tangent() { tangent_valid = false; }
+
+ protected:
+  /// Initialises (first == true) or re-initialises the integrator at time
+  /// t0 from the contents of y.
+  virtual void start(double t0, bool first) = 0;
+  /// One call of the solve function towards t_out, normal or one-step
+  /// mode; returns its flag and the time reached.
+  virtual int advance(double t_out, bool one_step, double* t_reached) = 0;
+  /// y(t) within the last internal step into out; returns the flag.
+  virtual int dense(double t, N_Vector out) = 0;
+  virtual double current_time() const = 0;
+  virtual long current_steps() const = 0;
+  /// The integrator's own counters since the latest (re)start.
+  virtual IntegratorSummary integrator_counters() const = 0;
+  /// linear_setups, linear_iterations and the phase times, cumulative.
+  virtual void add_linear_counters(IntegratorSummary& summary) const = 0;
+  virtual std::string flag_name(int flag) const = 0;
+  virtual const char* solve_function() const = 0;  // "IDASolve", "ARKStepEvolve"
+  virtual const char* dense_function() const = 0;  // "IDAGetDky", "ARKStepGetDky"
+  virtual int too_much_work_flag() const = 0;
+
+  /// Throws the IntegrationError of `function` that returned `flag`.
+  [[noreturn]] void fail(const char* function, int flag);
+
+ private:
+  void solve(double t_out, bool one_step, double* t_reached);
+  void step_with_dissipation(double t_out, double* t_reached);
+
+  const std::string name_;
+  const long max_steps_;
+  const int max_inverted_;
+  bool started_ = false;
+  State last_;                 // what the last step_to returned
+  IntegratorSummary carried_;  // integrator counters of the runs before the latest restart
+  long restarts_ = 0;
+  /// Damping work integrated up to t_done (the latest output time).
+  struct {
+    double t_done = 0;
+    double dissipated = 0;
+  } ledger_;
+};
+
+}  // namespace bbfem::sundials
