@@ -34,7 +34,9 @@ set(BBFEM_scene_EXPORT Scene)
 # link-only ones (KLU for the core, SUNDIALS for the integrators, CGAL for
 # meshing built with it), so those must be found by a consumer too; a shared
 # one does not. Header-only dependencies linked as
-# $<BUILD_INTERFACE:...> (nlohmann_json in the scene) are not exported.
+# $<BUILD_INTERFACE:...> (nlohmann_json in the scene) are not exported. A
+# package this function does not know stops the configure, so that a new
+# dependency cannot be left out of the package configuration.
 function(bbfem_exported_dependencies out)
   set(deps)
   foreach(target ${ARGN})
@@ -43,10 +45,16 @@ function(bbfem_exported_dependencies out)
       continue()
     endif()
     string(REGEX REPLACE "\\$<BUILD_INTERFACE:[^>]*>" "" libs "${libs}")
-    foreach(package Eigen3 KLU SUNDIALS CGAL nlohmann_json)
-      if(libs MATCHES "(^|[^A-Za-z0-9_])${package}::")
-        list(APPEND deps ${package})
+    string(REGEX MATCHALL "[A-Za-z0-9_]+::" namespaces "${libs}")
+    foreach(namespace ${namespaces})
+      string(REPLACE "::" "" package ${namespace})
+      if(package STREQUAL "bbfem")
+        continue()
+      elseif(NOT package MATCHES "^(Eigen3|KLU|SUNDIALS|CGAL|nlohmann_json)$")
+        message(FATAL_ERROR "${target} exports a dependency on ${package}:: targets: add "
+          "${package} to bbfem_exported_dependencies and to cmake/bbfemConfig.cmake.in")
       endif()
+      list(APPEND deps ${package})
     endforeach()
   endforeach()
   list(REMOVE_DUPLICATES deps)
@@ -62,8 +70,13 @@ endforeach()
 # each release that breaks the ABI. Static builds (the default) ignore both.
 set_target_properties(${BBFEM_LIBRARY_TARGETS} PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION 0)
-if(BUILD_SHARED_LIBS AND TARGET bbfem_cli)
-  set_target_properties(bbfem_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# Installed, each library finds the ones it links beside itself, and the
+# program finds them in ../lib.
+if(BUILD_SHARED_LIBS)
+  set_target_properties(${BBFEM_LIBRARY_TARGETS} PROPERTIES INSTALL_RPATH "$ORIGIN")
+  if(TARGET bbfem_cli)
+    set_target_properties(bbfem_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  endif()
 endif()
 
 foreach(component ${BBFEM_COMPONENTS})

@@ -28,6 +28,7 @@
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/io/vtu_writer.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/linalg/newton.hpp>
 #include <bbfem/linalg/sparse_matrix.hpp>
 #include <bbfem/materials/corotation.hpp>
 #include <bbfem/materials/material.hpp>

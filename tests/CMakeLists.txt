@@ -5,6 +5,9 @@ foreach(src ${BBFEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE bbfem::integrators bbfem::scene bbfem::meshing GTest::gtest_main)
+  if(name STREQUAL "test_cli")
+    target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)  # reads stats.json
+  endif()
   target_compile_definitions(${name} PRIVATE
     BBFEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     BBFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -26,3 +29,5 @@ else()
   message(WARNING "clang++ not found: the sanitized fuzz-corpus replay test is not registered")
 endif()
 
+# The installed package, used from separate projects (tests/package/).
+add_subdirectory(package)

@@ -100,6 +100,44 @@ TEST(Newton, SingleIterationTakesOneFullUpdate) {
   EXPECT_LT((x - (x0 + dx)).norm(), 1e-15);
 }
 
+/// atan(x) = 0 with a residual that carries noise of 0.5e-10 to 1e-10 of
+/// alternating sign (deterministic in the evaluation count k): near the root
+/// a Newton update cancels one noise value and meets the next, of the other
+/// sign, so ||g|| stays near 1e-10 for ever.
+class NoisyAtan final : public NewtonProblem {
+ public:
+  void residual(const Eigen::VectorXd& x, Eigen::VectorXd& g) override {
+    g = x.array().atan();
+    ++count_;
+    const double magnitude = 0.75e-10 + 0.25e-10 * std::sin(1.7 * static_cast<double>(count_));
+    g.array() += count_ % 2 ? magnitude : -magnitude;
+  }
+  void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) override {
+    d_ = 1 / (1 + x.array() * x.array());
+    if (g) residual(x, *g);
+  }
+  void solve(Eigen::VectorXd& rhs) override { rhs.array() /= d_.array(); }
+
+ private:
+  long count_ = 0;
+  Eigen::ArrayXd d_;
+};
+
+TEST(Newton, AStallOnTheRoundOffFloorIsConvergence) {
+  NewtonOptions o;
+  o.tol = 1e-11;  // below the floor (1e-10 / |g0| = 2e-10), above it times 100
+  NoisyAtan p;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(1, 0.5);
+  const NewtonResult r = solve_newton(p, x, o);
+  EXPECT_TRUE(r.stalled);
+  EXPECT_LT(std::abs(x[0]), 3e-10);
+  // A floor above stall_factor * tol is not convergence.
+  o.stall_factor = 1;
+  NoisyAtan q;
+  Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 0.5);
+  EXPECT_THROW(solve_newton(q, y, o), SolverError);
+}
+
 TEST(Newton, FailuresAreTyped) {
   AtanProblem p(0.0);
   Eigen::VectorXd x = Eigen::VectorXd::Constant(2, 0.5);

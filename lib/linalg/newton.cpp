@@ -18,6 +18,7 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
   result.residuals.push_back(gn);
   if (!std::isfinite(gn)) throw SolverError("Newton: the residual at the initial guess is not finite");
   if (gn == 0 && !options.single_iteration) return result;
+  int stalls = 0;  // consecutive iterations that did not halve ||g||
   for (;;) {
     dx = -g;
     problem.solve(dx);
@@ -51,9 +52,14 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
     }
     x.swap(x_trial);
     g.swap(g_trial);
+    stalls = gn > 0.5 * result.residuals.back() ? stalls + 1 : 0;
     result.residuals.push_back(gn);
     if (!std::isfinite(gn)) throw SolverError("Newton: the residual is not finite");
     if (gn <= options.tol * g0 || gn == 0) break;
+    if (stalls >= 3 && gn <= options.stall_factor * options.tol * g0) {
+      result.stalled = true;
+      break;
+    }
     if (result.iterations >= options.max_iterations) {
       std::ostringstream s;
       s << "Newton did not converge in " << options.max_iterations << " iterations (residual " << gn

@@ -15,6 +15,13 @@ namespace bbfem {
 
 struct NewtonOptions {
   double tol = 1e-8;        // converged when ||g|| <= tol ||g(x0)|| (or g = 0)
+  /// Also converged when ||g|| <= stall_factor tol ||g(x0)|| and it has not
+  /// halved in 3 iterations: the residual sits on its round-off floor. A
+  /// stiff body's element forces cancel to far smaller nodal forces, so
+  /// ||g|| / ||g(x0)|| can stall at a few times 1e-8 with x exact to that
+  /// floor (a steel cantilever's first implicit-Euler step: 5e-8), while
+  /// genuine Newton convergence, quadratic or linear, never stalls.
+  double stall_factor = 100;
   int max_iterations = 20;  // >= 1
   /// Halvings of the update the line search may try; the last trial is
   /// taken whatever its residual, so a stalled line search still moves.
@@ -27,6 +34,7 @@ struct NewtonOptions {
 struct NewtonResult {
   int iterations = 0;
   int line_search_halvings = 0;  // over all iterations
+  bool stalled = false;          // converged by the stall rule (see NewtonOptions)
   /// ||g|| at x0 and after every iteration (only x0's for single_iteration).
   std::vector<double> residuals;
 };

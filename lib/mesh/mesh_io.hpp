@@ -84,16 +84,16 @@ TetMesh read_tetgen(std::istream& node, std::istream& ele, const std::string& no
 /// `*warnings` when given, else to stderr.
 TetMesh read_tetgen(const std::string& path, std::vector<std::string>* warnings = nullptr);
 
-/// Reads a VTK XML UnstructuredGrid (.vtu) with one <Piece> and ASCII data:
-/// the <Points> DataArray (Float32 or Float64, NumberOfComponents="3") and
-/// the connectivity, offsets and types DataArrays of <Cells> (any integer
+/// Reads a VTK XML UnstructuredGrid (.vtu) with one `<Piece>` and ASCII data:
+/// the `<Points>` DataArray (Float32 or Float64, NumberOfComponents="3") and
+/// the connectivity, offsets and types DataArrays of `<Cells>` (any integer
 /// type). Cells of type 10 (tetra) are read; type 24 (quadratic tetra) as
 /// its 4 corners, with a warning; 0-, 1- and 2-D cells are skipped, with a
 /// warning; any other 3-D cell is an error (mixed meshes are not supported).
 /// All points are kept, used or not, but for the mid-edge points of
 /// quadratic tets that are no tet's corner. Point and cell data,
 /// comments, processing instructions and unknown elements are skipped; an
-/// <AppendedData> element ends the scan. Binary (base64, compressed or not)
+/// `<AppendedData>` element ends the scan. Binary (base64, compressed or not)
 /// and appended data arrays among those read, CDATA and DOCTYPE are rejected
 /// with a message saying so. The XML is checked for well-formedness by a small scanner of
 /// its own (tags, attributes, the five predefined and numeric entities).

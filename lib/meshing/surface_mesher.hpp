@@ -116,11 +116,11 @@ std::string surface_mesh_key_hex(std::uint64_t key);
 
 struct CachedSurfaceMesh {
   TetMesh mesh;
-  std::string cache_file;   ///< <cache_dir>/<key>.mesh, or "" without a cache
+  std::string cache_file;   ///< `cache_dir/key.mesh`, or "" without a cache
   bool from_cache = false;  ///< read from the cache rather than meshed
 };
 
-/// mesh_surface through a cache: if <cache_dir>/<key>.mesh exists and reads
+/// mesh_surface through a cache: if `cache_dir/key.mesh` exists and reads
 /// as a valid mesh it is returned (no CGAL needed); otherwise the surface is
 /// meshed and the result written there (the folder is created). An empty
 /// `cache_dir` means no cache. Progress goes to `log` when it is not null:

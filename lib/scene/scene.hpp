@@ -97,7 +97,7 @@ struct Scene {
 ///   `<source>: <key path>: <problem>`    e.g. `a.json: fixed[1].components: ...`
 ///   `<source>:<line>:<col>: invalid JSON: <reason>`
 ///   `<source>: cannot open scene file`
-///   `--set '<text>': <problem>`          (a malformed override; no file named)
+///   `--set '\<text\>': \<problem\>`      (a malformed override; no file named)
 /// Key paths use `.` for members and `[N]` for array elements, as in --set.
 /// Relative mesh paths are resolved against the scene file's folder and
 /// lexically normalized; the mesh file itself is not opened here.
