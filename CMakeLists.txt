@@ -27,6 +27,7 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(KLU REQUIRED)
+find_package(CHOLMOD REQUIRED)
 
 # Headers are included as <bbfem/<topic>/x.hpp> in the tree as after install:
 # a link farm in the build tree maps bbfem/<topic> onto the source folders.

@@ -31,7 +31,7 @@ set(BBFEM_scene_EXPORT Scene)
 
 # The packages a component's exported targets name, read from their link
 # interfaces. A static library carries its private dependencies as
-# link-only ones (KLU for the core, SUNDIALS for the integrators, CGAL for
+# link-only ones (KLU and CHOLMOD for the core, SUNDIALS for the integrators, CGAL for
 # meshing built with it), so those must be found by a consumer too; a shared
 # one does not. Header-only dependencies linked as
 # $<BUILD_INTERFACE:...> (nlohmann_json in the scene) are not exported.
@@ -43,7 +43,7 @@ function(bbfem_exported_dependencies out)
       continue()
     endif()
     string(REGEX REPLACE "\\$<BUILD_INTERFACE:[^>]*>" "" libs "${libs}")
-    foreach(package Eigen3 KLU SUNDIALS CGAL nlohmann_json)
+    foreach(package Eigen3 KLU CHOLMOD SUNDIALS CGAL nlohmann_json)
       if(libs MATCHES "(^|[^A-Za-z0-9_])${package}::")
         list(APPEND deps ${package})
       endif()
@@ -94,4 +94,4 @@ configure_package_config_file(cmake/bbfemConfig.cmake.in ${PROJECT_BINARY_DIR}/b
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/bbfemConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/bbfemConfig.cmake ${PROJECT_BINARY_DIR}/bbfemConfigVersion.cmake
-  cmake/FindKLU.cmake DESTINATION ${BBFEM_CMAKE_DIR} COMPONENT core)
+  cmake/FindKLU.cmake cmake/FindCHOLMOD.cmake DESTINATION ${BBFEM_CMAKE_DIR} COMPONENT core)

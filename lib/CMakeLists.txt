@@ -3,7 +3,7 @@
 # ${BBFEM_INCLUDE_DIR}/bbfem, made by the top-level CMakeLists.txt) and after
 # install; `details/` folders hold internals that are not installed.
 #
-#   bbfem          the core: bb/ mesh/ fem/ linalg/ io/ util/ (Eigen, KLU)
+#   bbfem          the core: bb/ mesh/ fem/ linalg/ io/ util/ (Eigen, KLU, CHOLMOD)
 #   bbfem_scene    scene/: the JSON scene file onto plain C++ values
 #   bbfem_meshing  meshing/: surface meshes to tet meshes (CGAL Mesh_3 when
 #                  BBFEM_WITH_CGAL, else a clear error at run time)
@@ -13,7 +13,7 @@ add_library(bbfem)
 add_library(bbfem::bbfem ALIAS bbfem)
 target_include_directories(bbfem PUBLIC
   $<BUILD_INTERFACE:${BBFEM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(bbfem PUBLIC bbfem::materials Eigen3::Eigen PRIVATE KLU::KLU)
+target_link_libraries(bbfem PUBLIC bbfem::materials Eigen3::Eigen PRIVATE KLU::KLU CHOLMOD::CHOLMOD)
 target_compile_options(bbfem PRIVATE ${BBFEM_WARNINGS})
 set_target_properties(bbfem PROPERTIES POSITION_INDEPENDENT_CODE ON)
 foreach(topic bb mesh fem linalg io util)

@@ -2,7 +2,7 @@
 // Newton systems with the effective matrix A = alpha M + beta D + gamma K(u):
 // analyse a pattern once, factor (or refactor, or set up a preconditioner
 // for) values, solve. Direct and iterative solvers implement the same
-// interface; KLU is the one this build ships.
+// interface; this build ships KLU and CHOLMOD.
 #pragma once
 
 #include <bbfem/linalg/sparse_matrix.hpp>
@@ -35,6 +35,7 @@ struct LinearSolverStats {
   int last_iterations = 0;   // of the latest solve
   long factor_nonzeros = 0;  // L + U (+ off-diagonal blocks) of the last factorization
   double rcond = 0;          // reciprocal condition estimate of the last factorization
+  long fallbacks = 0;  // factorizations an LU did because Cholesky failed
   double seconds_analysis = 0, seconds_factorization = 0, seconds_solve = 0;
 };
 
@@ -70,5 +71,13 @@ enum class KluOrdering { amd, colamd };
 
 /// KLU (SuiteSparse): BTF + fill-reducing ordering + left-looking LU.
 std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering = KluOrdering::amd);
+
+/// CHOLMOD (SuiteSparse): supernodal LL^T on CHOLMOD's default ordering
+/// (AMD, or METIS/NESDIS when it fills less), for symmetric matrices. Falls
+/// back to KLU (on the same pattern) for every factorization when analysed
+/// with properties.symmetric == false, and for one factorization (counted
+/// in stats().fallbacks) when CHOLMOD finds the matrix not positive
+/// definite; the next factor() tries Cholesky again.
+std::unique_ptr<LinearSolver> make_cholmod_solver();
 
 }  // namespace bbfem
