@@ -349,6 +349,38 @@ TEST_F(Cli, WorkOfTheLoadsIsBooked) {
   EXPECT_LT(e.drift("total"), 1e-7 * work);
 }
 
+TEST_F(Cli, CholmodRunMatchesKluWithinTheTolerance) {
+  // The same ARKODE run with either solver of the effective matrix: the
+  // solves agree to round-off, so the probes agree to the integration
+  // tolerance (step selection may differ in the last bits).
+  write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [6, 1, 1]}}, "degree": 2,
+    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "gravity": [0, 0, -9.81], "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "integrator": {"method": "arkode", "rtol": 1e-6, "atol": 1e-10},
+    "time": {"end": 0.2, "output_every": 0.02},
+    "probes": [{"name": "tip", "point": [1.0, 0.1, 0.1]}]})");
+  const Result klu = bbfem("run scene.json --out klu --set integrator.linear_solver=klu");
+  ASSERT_EQ(klu.status, 0) << klu.err;
+  const Result cholmod = bbfem("run scene.json --out cholmod --set integrator.linear_solver=cholmod");
+  ASSERT_EQ(cholmod.status, 0) << cholmod.err;
+  const auto a = csv_rows(slurp(dir_ / "klu/probes.csv")), b = csv_rows(slurp(dir_ / "cholmod/probes.csv"));
+  ASSERT_EQ(a.size(), 11u);
+  ASSERT_EQ(b.size(), a.size());
+  double scale = 0, diff = 0;
+  for (std::size_t row = 0; row < a.size(); ++row)
+    for (std::size_t c = 2; c < 5; ++c) {
+      scale = std::max(scale, std::abs(std::stod(a[row][c])));
+      diff = std::max(diff, std::abs(std::stod(a[row][c]) - std::stod(b[row][c])));
+    }
+  EXPECT_GT(scale, 1e-2);  // it does sag (measured 0.2 m)
+  EXPECT_LT(diff, 1e-6 * scale);  // rtol; measured 1.4e-10
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "cholmod/stats.json"));
+  EXPECT_EQ(stats["settings"]["linear_solver"], "cholmod");
+  EXPECT_EQ(stats["linear_solver"]["name"], "cholmod (supernodal)");
+  EXPECT_GT(stats["linear_solver"]["factorizations"].get<int>(), 0);
+  EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
+}
+
 TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {
   // A clamped bar thrown at 1000 m/s: the elements at the clamp stretch
   // beyond 1000 % within the first output interval.

@@ -150,7 +150,7 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(i.integrator.max_order, 5);
 }
 
-TEST(Scene, LinearSolverOfTheAdaptiveIntegrators) {
+TEST(Scene, LinearSolverOfEveryMethod) {
   const auto solver_of = [](const std::string& integrator) {
     return parse_scene(R"({"mesh": {"box": {}}, "material": {"model": "linear"}, "integrator": )" + integrator + "}",
                        "a.json", "")
@@ -159,6 +159,14 @@ TEST(Scene, LinearSolverOfTheAdaptiveIntegrators) {
   EXPECT_EQ(solver_of(R"({"method": "ida"})"), IntegratorSpec::LinearSolver::klu);
   EXPECT_EQ(solver_of(R"({"method": "ida", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
   EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
+  EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
+  for (const char* method : {"static", "implicit-euler", "ida", "arkode"}) {
+    SCOPED_TRACE(method);
+    const std::string m = std::string(R"({"method": ")") + method + '"';
+    EXPECT_EQ(solver_of(m + "}"), IntegratorSpec::LinearSolver::klu);
+    EXPECT_EQ(solver_of(m + R"(, "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
+    EXPECT_EQ(solver_of(m + R"(, "linear_solver": "cholmod"})"), IntegratorSpec::LinearSolver::cholmod);
+  }
 }
 
 TEST(Scene, RelativeMeshPathsResolveAgainstTheSceneFolder) {
@@ -420,9 +428,12 @@ const Malformed kMalformed[] = {
      R"(integrator.method: must be one of "static", "implicit-euler", "ida", "arkode", got string "rk4")"},
     {"integrator_dt_with_ida", integrator("ida", R"("dt": 0.1)"), "integrator.dt: does not apply to method 'ida'"},
     {"integrator_linear_solver_name", integrator("arkode", R"("linear_solver": "lu")"),
-     R"(integrator.linear_solver: must be one of "klu", "full2n", got string "lu")"},
-    {"integrator_linear_solver_euler", integrator("implicit-euler", R"("linear_solver": "full2n")"),
-     "integrator.linear_solver: does not apply to method 'implicit-euler'"},
+     R"(integrator.linear_solver: must be one of "klu", "cholmod", "full2n", got string "lu")"},
+    {"integrator_full2n_with_euler", integrator("implicit-euler", R"("linear_solver": "full2n")"),
+     "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'implicit-euler'; "
+     "expected 'klu' or 'cholmod'"},
+    {"integrator_full2n_with_static", integrator("static", R"("linear_solver": "full2n")"),
+     "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'static'"},
     {"integrator_rtol_with_static", integrator("static", R"("rtol": 1e-6)"),
      "integrator.rtol: does not apply to method 'static'"},
     {"integrator_table_with_euler", integrator("implicit-euler", R"("table": "X")"),

@@ -52,7 +52,23 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
   throw InputError("integrator.method: 'static' is not a time integrator");
 }
 
+std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec) {
+  switch (spec.linear_solver) {
+    case IntegratorSpec::LinearSolver::klu: return make_klu_solver();
+    case IntegratorSpec::LinearSolver::cholmod: return make_cholmod_solver();
+    case IntegratorSpec::LinearSolver::full2n: break;
+  }
+  return nullptr;
+}
+
 namespace {
+/// "klu", "cholmod" or "full2n", from the solver in use.
+std::string linear_solver_key(const TimeIntegrator& integrator) {
+  const LinearSolver* s = integrator.linear_solver();
+  if (!s) return "full2n";
+  return s->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu";
+}
+
 const char* newton_systems(bool full2n) {
   return full2n ? "SUNLinSol_KLU on the 2n x 2n Newton matrix"
                 : "condensed to the n x n effective matrix, solved by the bbfem linear solver";
@@ -67,13 +83,14 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
           return {{"dt", o.dt},
                   {"newton", o.full_newton ? "full" : "linearized"},
                   {"tol", o.tol},
-                  {"max_newton_iterations", o.max_iterations}};
+                  {"max_newton_iterations", o.max_iterations},
+                  {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, IdaOptions>) {
           return {{"rtol", o.rtol},
                   {"atol", o.atol},
                   {"max_order", o.max_order},
                   {"max_step", o.max_step},
-                  {"linear_solver", o.full2n ? "full2n" : "klu"},
+                  {"linear_solver", linear_solver_key(integrator)},
                   {"newton_systems", newton_systems(o.full2n)},
                   {"jacobian", o.jacobian_every_step ? "every step"
                                                      : "when cj changes by a factor outside (0.6, 1.67) or "
@@ -85,7 +102,7 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                               {"table", o.table},
                               {"order", integrator.summary().last_order},
                               {"max_step", o.max_step},
-                              {"linear_solver", o.full2n ? "full2n" : "klu"},
+                              {"linear_solver", linear_solver_key(integrator)},
                               {"newton_systems", newton_systems(o.full2n)},
                               {"mass_matrix", "diag(I, M) factored once"},
                               {"jacobian", o.jacobian_every_step

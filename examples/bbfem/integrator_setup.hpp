@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
+
 namespace bbfem::cli {
 
 /// The damping and tangent choices of the scene (the material itself is the
@@ -19,6 +21,11 @@ MechanicalOptions mechanical_options(const Scene& scene);
 /// The options of integrator.method (implicit-euler, ida or arkode) for the
 /// integrator block `spec`.
 IntegratorOptions integrator_options(const IntegratorSpec& spec);
+
+/// The solver of the n x n effective matrix (or the stiffness, for static)
+/// that integrator.linear_solver names: KLU or CHOLMOD; nullptr for full2n
+/// (IDA and ARKODE then use SUNDIALS' KLU on the 2n x 2n matrix).
+std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec);
 
 /// The method's settings as they are used, for stats.json.
 nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeIntegrator& integrator);

@@ -64,7 +64,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   const IntegratorOptions options = integrator_options(scene.integrator);
   std::unique_ptr<TimeIntegrator> stepper;
   try {
-    stepper = make_integrator(options, system);
+    stepper = make_integrator(options, system, linear_solver(scene.integrator));
   } catch (const InputError& e) {
     // Settings only the integrator can check (a table name): name the file.
     throw InputError(scene.source + ": " + e.what(), scene.source);

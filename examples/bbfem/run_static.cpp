@@ -1,5 +1,6 @@
 #include "run_static.hpp"
 
+#include "integrator_setup.hpp"
 #include "outputs.hpp"
 #include <bbfem/fem/static_solver.hpp>
 #include "stats.hpp"
@@ -13,7 +14,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   Timer total;
   const Model& model = *problem.model;
   const Eigen::VectorXd f = external_load(problem);
-  auto solver = make_klu_solver();
+  const std::unique_ptr<LinearSolver> solver = linear_solver(problem.scene.integrator);
   const StaticResult r = solve_linear_static(model, f, *solver);
 
   OutputFolder out(out_dir, problem);

@@ -34,6 +34,7 @@ inline nlohmann::json linear_solver_stats(const LinearSolver& solver) {
           {"refactorizations", s.refactorizations},
           {"solves", s.solves},
           {"factor_nonzeros", s.factor_nonzeros},
+          {"fallbacks", s.fallbacks},
           {"rcond", s.rcond}};
 }
 

@@ -48,7 +48,9 @@ const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec:
                                                        {"exact", IntegratorSpec::Tangent::exact},
                                                        {"projected", IntegratorSpec::Tangent::projected}};
 const NameTable<IntegratorSpec::LinearSolver> kLinearSolvers = {
-    {"klu", IntegratorSpec::LinearSolver::klu}, {"full2n", IntegratorSpec::LinearSolver::full2n}};
+    {"klu", IntegratorSpec::LinearSolver::klu},
+    {"cholmod", IntegratorSpec::LinearSolver::cholmod},
+    {"full2n", IntegratorSpec::LinearSolver::full2n}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
 
@@ -66,8 +68,8 @@ bool applies_to(Method method, const std::string& key) {
   using Keys = std::vector<std::string>;
   static const Keys common = {"method", "tangent"};
   static const std::vector<std::pair<Method, Keys>> by_method = {
-      {Method::static_solve, {"tol", "max_newton_iterations"}},
-      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations"}},
+      {Method::static_solve, {"tol", "max_newton_iterations", "linear_solver"}},
+      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver"}},
       {Method::ida, {"rtol", "atol", "max_order", "max_step", "linear_solver"}},
       {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
@@ -412,6 +414,10 @@ IntegratorSpec read_integrator(const Reader& r) {
   r.number("max_step", s.max_step, non_negative);
   r.choice("tangent", s.tangent, kTangents);
   r.choice("linear_solver", s.linear_solver, kLinearSolvers);
+  if (s.linear_solver == IntegratorSpec::LinearSolver::full2n && s.method != Method::ida &&
+      s.method != Method::arkode)
+    r.at().key("linear_solver").fail("'full2n' applies to methods 'ida' and 'arkode' only, not '" +
+                                     name_of(kMethods, s.method) + "'; expected 'klu' or 'cholmod'");
   return s;
 }
 

@@ -55,10 +55,11 @@ struct IntegratorSpec {
   double max_step = 0;  // 0: no limit
   // all nonlinear methods
   enum class Tangent { warped, exact, projected } tangent = Tangent::exact;
-  // ida / arkode: how their 2n x 2n Newton systems are solved: condensed to
-  // the n x n effective matrix and solved by KLU (default), or SUNDIALS' KLU
-  // on the full 2n x 2n Jacobian (the reference).
-  enum class LinearSolver { klu, full2n } linear_solver = LinearSolver::klu;
+  // every method: the solver of the n x n effective matrix (the stiffness
+  // for static), KLU (default) or CHOLMOD (supernodal Cholesky, with an LU
+  // fallback for indefinite matrices); ida / arkode only: full2n, SUNDIALS'
+  // KLU on the full 2n x 2n Jacobian (the reference).
+  enum class LinearSolver { klu, cholmod, full2n } linear_solver = LinearSolver::klu;
 };
 
 struct TimeSpec {
