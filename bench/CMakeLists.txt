@@ -15,10 +15,7 @@ target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-
 # bench_newton: cost per Newton iteration of IDA and ARKODE with the
 # condensed n x n linear solver against full2n (SUNLinSol_KLU on the 2n x 2n
 # Newton matrix) on a 1,080-tet corotational P2 box, and the condensed path
-# with a CHOLMOD solver (bench/cholmod_solver.hpp, SuiteSparse's libcholmod).
-find_path(BBFEM_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-find_library(BBFEM_CHOLMOD_LIBRARY cholmod)
+# with the CHOLMOD solver (make_cholmod_solver).
 add_executable(bench_newton bench_newton.cpp)
-target_include_directories(bench_newton PRIVATE ${BBFEM_CHOLMOD_INCLUDE_DIR})
-target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark ${BBFEM_CHOLMOD_LIBRARY})
+target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -15,14 +15,14 @@
 // steps; for the condensed runs fresh_factorizations (the rest are
 // refactorizations with the pivot order kept) and factor_nnz (KLU's L + U).
 // Arguments: (method: 0 IDA, 1 ARKODE; linear solver: 0 condensed with KLU
-// (the default), 1 full2n, 2 condensed with CHOLMOD (cholmod_solver.hpp)).
+// (the default), 1 full2n, 2 condensed with CHOLMOD (make_cholmod_solver)).
 // Environment: BENCH_NEWTON_END (end time, 0.005 by default),
 // BENCH_NEWTON_ORDERING=colamd (KLU's ordering; AMD by default).
-#include "cholmod_solver.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/integrators/arkode_integrator.hpp>
 #include <bbfem/integrators/ida_integrator.hpp>
+#include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
 #include <bbfem/util/timer.hpp>
 
@@ -61,7 +61,7 @@ KluOrdering ordering() {
 /// The condensed path's solver: KLU (nullptr, the default) or CHOLMOD.
 std::unique_ptr<LinearSolver> solver(bool cholmod, const LinearSolver** watch) {
   std::unique_ptr<LinearSolver> s;
-  if (cholmod) s = std::make_unique<bench::CholmodSolver>();
+  if (cholmod) s = make_cholmod_solver();
   else s = make_klu_solver(ordering());
   *watch = s.get();
   return s;
@@ -104,6 +104,7 @@ void newton(benchmark::State& state) {
   if (!full2n) {
     state.counters["fresh_factorizations"] = ls.factorizations;
     state.counters["factor_nnz"] = static_cast<double>(ls.factor_nonzeros);
+    state.counters["fallbacks"] = static_cast<double>(ls.fallbacks);
   }
   state.counters["newton"] = static_cast<double>(s.newton_iterations);
   state.counters["setups"] = static_cast<double>(s.linear_setups);
