@@ -80,9 +80,12 @@ struct ArkodeIntegrator::Impl final : Adapter {
       klu2n = make_timed_klu(y.get(), A.get(), o.ordering, context.get(), &times);
       mass_klu2n = make_timed_klu(y.get(), M.get(), o.ordering, context.get(), &mass_times);
     } else {
-      condensed.emplace(system, NewtonForm::arkode, K, solver ? std::move(solver) : make_klu_solver(o.ordering),
-                        guard, context.get());
-      condensed_mass.emplace(system, NewtonForm::mass, K, make_klu_solver(o.ordering), guard, context.get());
+      // The mass matrix is solved by a solver of the kind given for A (ARKODE
+      // solves with M several times per step: with CHOLMOD for A and KLU for
+      // M, KLU's mass solves took most of the solve time).
+      if (!solver) solver = make_klu_solver(o.ordering);
+      condensed_mass.emplace(system, NewtonForm::mass, K, solver->another(), guard, context.get());
+      condensed.emplace(system, NewtonForm::arkode, K, std::move(solver), guard, context.get());
     }
   }
 

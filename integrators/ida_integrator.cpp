@@ -57,7 +57,8 @@ struct IdaIntegrator::Impl final : Adapter {
       : Adapter(s, "IDA", o.max_steps, o.max_inverted_elements), options(o) {
     validate(o);
     yp = make_vector(2 * n, context.get());
-    mass_solver = make_klu_solver(o.ordering);
+    // M a0 = ... by a solver of the kind given for A.
+    mass_solver = solver ? solver->another() : make_klu_solver(o.ordering);
     if (o.full2n) {
       pattern.emplace(system.model().pattern, true);
       J = pattern->make_matrix(context.get());

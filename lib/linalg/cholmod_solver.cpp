@@ -24,15 +24,23 @@
 //   factorization and its solves go to KLU, counted in stats().fallbacks
 //   (and in factorizations); the next factor() tries Cholesky again.
 //
-// BLAS threads: the supernodal factorization (and, per supernode, the solve)
-// calls BLAS; with Debian's libopenblas0-pthread active (the README's setup
-// and CI install it) OpenBLAS uses every core. That is right while the
-// element loops are serial. Issue 11's OpenMP element loops will run in
-// other phases than the factorization, but a pthreads OpenBLAS keeps its own
-// pool spinning next to OpenMP's: when they land, either select the OpenMP
-// build of OpenBLAS (libopenblas0-openmp, which shares OMP_NUM_THREADS) or
-// cap OpenBLAS at the same count (OPENBLAS_NUM_THREADS /
-// openblas_set_num_threads), so the two pools never oversubscribe the cores.
+// BLAS threads: the supernodal factorization calls BLAS-3 (dsyrk, dgemm,
+// dpotrf, dtrsm) on the supernodes; with Debian's libopenblas0-pthread
+// active (the README's setup and CI install it) OpenBLAS uses every core
+// there, which is right while the element loops are serial. The solves are
+// BLAS-2 (dtrsv, dgemv per supernode), bound by reading L once forwards and
+// once backwards: threads only add synchronisation, and measured on the
+// 960-tet cantilever (2 cores, another build running) a solve took 4.7 ms
+// with 2 OpenBLAS threads against 1.1 ms with 1. So each solve runs with
+// OpenBLAS capped at one thread (found at run time with dlsym; nothing to do
+// with the reference BLAS) and the previous count restored after it.
+// Issue 11's OpenMP element loops will run in other phases than the
+// factorization, but a pthreads OpenBLAS keeps its own pool (spinning for a
+// while after each call) next to OpenMP's: when they land, either select
+// the OpenMP build of OpenBLAS (libopenblas0-openmp, which shares
+// OMP_NUM_THREADS and its pool) or cap OpenBLAS at the same count
+// (OPENBLAS_NUM_THREADS / openblas_set_num_threads), so that the two pools
+// never oversubscribe the cores.
 //
 // Tested in tests/test_linear_solver.cpp against KLU and a dense solve, on
 // refactorization with new values, on the indefinite fallback and its
@@ -42,6 +50,7 @@
 #include <bbfem/util/timer.hpp>
 
 #include <cholmod.h>
+#include <dlfcn.h>
 
 #include <cstring>
 #include <sstream>
@@ -49,6 +58,27 @@
 
 namespace bbfem {
 namespace {
+
+/// OpenBLAS capped at one thread while it lives, when OpenBLAS is the BLAS
+/// in use (no-op otherwise).
+class SerialBlas {
+ public:
+  SerialBlas() {
+    if (set_ && get_ && (threads_ = get_()) > 1) set_(1);
+  }
+  ~SerialBlas() {
+    if (threads_ > 1) set_(threads_);
+  }
+  SerialBlas(const SerialBlas&) = delete;
+  SerialBlas& operator=(const SerialBlas&) = delete;
+
+ private:
+  using Set = void (*)(int);
+  using Get = int (*)();
+  static inline const Set set_ = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  static inline const Get get_ = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  int threads_ = 0;
+};
 
 class CholmodSolver final : public LinearSolver {
  public:
@@ -124,6 +154,7 @@ class CholmodSolver final : public LinearSolver {
     }
     if (!factor_ || !factored_) throw std::logic_error("CHOLMOD: solve before factor");
     Timer t;
+    const SerialBlas serial;
     cholmod_dense B{};
     B.nrow = static_cast<size_t>(b.size());
     B.ncol = 1;
@@ -138,6 +169,7 @@ class CholmodSolver final : public LinearSolver {
     stats_.seconds_solve += t.seconds();
   }
 
+  std::unique_ptr<LinearSolver> another() const override { return make_cholmod_solver(); }
   const LinearSolverStats& stats() const override { return stats_; }
   std::string name() const override {
     return symmetric_ || !lu_ ? "cholmod (supernodal)" : "cholmod -> " + lu_->name() + " (matrix not symmetric)";

@@ -79,6 +79,9 @@ class KluSolver final : public LinearSolver {
     stats_.seconds_solve += t.seconds();
   }
 
+  std::unique_ptr<LinearSolver> another() const override {
+    return make_klu_solver(common_.ordering == 0 ? KluOrdering::amd : KluOrdering::colamd);
+  }
   const LinearSolverStats& stats() const override { return stats_; }
   std::string name() const override {
     return common_.ordering == 0 ? "klu (amd)" : "klu (colamd)";

@@ -63,6 +63,9 @@ class LinearSolver {
     solve(x);
   }
   virtual bool is_iterative() const { return false; }
+  /// A new solver of the same kind and settings, with no pattern, factor or
+  /// counters: for another matrix of the same run (the mass matrix).
+  virtual std::unique_ptr<LinearSolver> another() const = 0;
   virtual const LinearSolverStats& stats() const = 0;
   virtual std::string name() const = 0;
 };
