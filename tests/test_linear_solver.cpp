@@ -2,7 +2,8 @@
 // effective matrices A = M + h D + h^2 K of a clamped box, against each
 // other and against dense solves; CHOLMOD's refactorization with new
 // values, its LU fallback for an indefinite matrix (counted, and Cholesky
-// again at the next factorization) and its LU route for unsymmetric ones.
+// again at the next factorization) and its LU route for unsymmetric ones;
+// and CSC products (the scatter A x, the gather A^T x) against dense ones.
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
@@ -172,6 +173,22 @@ TEST(LinearSolver, CholmodSendsAnUnsymmetricMatrixToLu) {
   EXPECT_EQ(cholmod->stats().fallbacks, 0);  // not a failure: the documented route
   EXPECT_EQ(cholmod->stats().factorizations, 1);
   EXPECT_EQ(cholmod->stats().solves, 1);
+}
+
+TEST(CscMatrix, ProductsMatchTheDenseOnes) {
+  ClampedBox box(2);
+  CscMatrix A = box.effective(1e-2);
+  for (int col = 0; col < A.n; ++col)  // unsymmetric values: A^T x != A x
+    for (int k = A.col_start[col]; k < A.col_start[col + 1]; ++k)
+      if (A.row_index[k] > col) A.values[k] *= 1.3;
+  const Eigen::MatrixXd dense = A.to_dense();
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(A.n);
+  Eigen::VectorXd y, yt;
+  A.multiply(x, y);
+  A.multiply_transposed(x, yt);
+  EXPECT_LT(relative(y, dense * x), 1e-14);
+  EXPECT_LT(relative(yt, dense.transpose() * x), 1e-14);
+  EXPECT_GT(relative(yt, y), 1e-3);
 }
 
 TEST(LinearSolver, CholmodRefusesFactorBeforeAnalyze) {

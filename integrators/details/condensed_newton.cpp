@@ -150,7 +150,7 @@ void CondensedNewton::solve(const double* b, double* x) {
     case NewtonForm::ida:
       // Row 1: c x1 - x2 = b1, so x2 = c x1 - b1; row 2 then gives
       // (c^2 M + c D + K) x1 = b2 + (c M + D) b1.
-      B_.multiply(b1_, work_);
+      B_.multiply_transposed(b1_, work_);  // B is symmetric: the gather product
       work_ += b2_;
       solver_->solve(work_);
       x1 = work_;
@@ -159,7 +159,10 @@ void CondensedNewton::solve(const double* b, double* x) {
     case NewtonForm::arkode:
       // Row 1: x1 - c x2 = b1, so x1 = b1 + c x2; row 2 then gives
       // (M + c D + c^2 K) x2 = b2 - c K b1.
-      K_.multiply(b1_, work_);
+      if (system_.symmetric_tangent())
+        K_.multiply_transposed(b1_, work_);
+      else
+        K_.multiply(b1_, work_);
       work_ = b2_ - c * work_;
       solver_->solve(work_);
       x2 = work_;
@@ -196,7 +199,7 @@ void CondensedNewton::multiply(const double* x, double* y) {
       y2 = work_;
       break;
     case NewtonForm::mass:  // [[I, 0], [0, M]]
-      system_.mass().multiply(x2_, work_);
+      system_.mass().multiply_transposed(x2_, work_);  // M is symmetric: the gather product
       y1 = x1_;
       y2 = work_;
       break;

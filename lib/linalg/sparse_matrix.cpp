@@ -17,6 +17,15 @@ void CscMatrix::multiply_add(double s, const Eigen::VectorXd& x, Eigen::VectorXd
   }
 }
 
+void CscMatrix::multiply_transposed(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  y.resize(n);
+  for (int c = 0; c < n; ++c) {
+    double sum = 0;
+    for (int k = col_start[c]; k < col_start[c + 1]; ++k) sum += values[k] * x[row_index[k]];
+    y[c] = sum;
+  }
+}
+
 double CscMatrix::coeff(int r, int c) const {
   const auto first = row_index.begin() + col_start[c], last = row_index.begin() + col_start[c + 1];
   const auto it = std::lower_bound(first, last, r);

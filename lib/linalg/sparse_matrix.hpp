@@ -26,6 +26,9 @@ struct CscMatrix {
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   /// y += s A x.
   void multiply_add(double s, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  /// y = A^T x, which is A x for a symmetric A: one dot product per column
+  /// (a gather), faster than multiply's scatter into y.
+  void multiply_transposed(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   /// Entry (r, c) by binary search: for tests and diagnostics only.
   double coeff(int r, int c) const;
   /// Dense copy, for tests on small matrices.
