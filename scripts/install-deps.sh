@@ -4,7 +4,9 @@
 # surface-meshing tests and the elephant example extract at test time; clang
 # and libclang-rt-14-dev build the sanitized fuzz targets that replay their
 # corpora in the test suite; doxygen builds the API documentation
-# (`doxygen Doxyfile`) and its warnings-free test.
+# (`doxygen Doxyfile`) and its warnings-free test; libopenblas0-pthread
+# replaces the reference BLAS that CHOLMOD links (its supernodal
+# factorization is several times faster with it).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
@@ -12,5 +14,5 @@ apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libeigen3-dev libsuitesparse-dev libsundials-dev libcgal-dev libgmp-dev libmpfr-dev \
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
-  libcgal-demo clang libclang-rt-14-dev doxygen >/dev/null
+  libcgal-demo clang libclang-rt-14-dev doxygen libopenblas0-pthread >/dev/null
 echo "bbfem: dependencies installed"
