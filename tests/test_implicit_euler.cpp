@@ -81,6 +81,7 @@ TEST(ImplicitEuler, LinearizedIsEquation2111AndTheFirstFullNewtonIteration) {
 }
 
 TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
+  std::size_t exact_iterations = 0;
   for (bool exact : {true, false}) {
     Cantilever c;
     MechanicalSystem s(c.model, corotational(exact), c.gravity);
@@ -92,9 +93,25 @@ TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
     for (double x : r) std::printf(" %.2e", x / r[0]);
     std::printf("\n  ratios r_k+1 / r_k^2 (scaled by r_0):");
     for (std::size_t k = 1; k < r.size(); ++k) std::printf(" %.2e", (r[k] / r[0]) / std::pow(r[k - 1] / r[0], 2));
+    std::printf("\n  ratios r_k+1 / r_k:");
+    for (std::size_t k = 1; k < r.size(); ++k) std::printf(" %.3f", r[k] / r[k - 1]);
     std::printf("\n");
     ASSERT_GE(r.size(), 3u);
     EXPECT_LE(r.back(), 1e-12 * r[0]);
+    if (exact) exact_iterations = r.size() - 1;
+    if (!exact) {
+      // Linear: more iterations than the exact tangent's, and once the
+      // residual is small each iteration divides it by a bounded factor
+      // instead of squaring it. Measured: 8 iterations against 3; tail ratios
+      // r_k+1 / r_k 0.032 to 0.042 (a quadratic method's would be below
+      // 1e-2 * 1e-2 there); held to [1e-2, 0.1].
+      EXPECT_GT(r.size() - 1, exact_iterations);
+      for (std::size_t k = 1; k < r.size(); ++k)
+        if (r[k - 1] / r[0] < 1e-2) {
+          EXPECT_GT(r[k] / r[k - 1], 1e-2) << "iteration " << k;
+          EXPECT_LT(r[k] / r[k - 1], 0.1) << "iteration " << k;
+        }
+    }
     if (exact) {
       // Quadratic: once the residual is small, each iteration squares it
       // (up to a bounded constant), so it takes few iterations.
@@ -155,7 +172,8 @@ TEST_P(InversionRecovery, DampedCubeReturnsToItsRestShape) {
               z_scale, e0, e, svd_per_step[0], svd_per_step[1], svd_per_step[2], svd_per_step.back(),
               s.counters().svd_fallbacks);
   EXPECT_GT(e0, 0.4);
-  EXPECT_LT(e, 1e-3);
+  // Measured 1.31e-10 (inverted) and 8.56e-11 (flattened); bound 5e-10.
+  EXPECT_LT(e, 5e-10);
   EXPECT_GT(svd_per_step.front(), 0);
   EXPECT_EQ(svd_per_step.back(), 0);
 }
@@ -212,9 +230,11 @@ TEST(ImplicitEuler, SpinningFreeBarKeepsItsLength) {
     angle += std::acos(std::clamp(axis.dot(previous_axis), -1.0, 1.0));
     previous_axis = axis;
   }
-  std::printf("spinning bar: %.2f turns, worst length change %.3g %%\n", angle / (2 * M_PI), 100 * worst);
-  EXPECT_GT(angle / (2 * M_PI), 2.0);
-  EXPECT_LT(worst, 0.01);
+  std::printf("spinning bar: %.4f turns, worst length change %.3g %%\n", angle / (2 * M_PI), 100 * worst);
+  // Measured 2.9972 turns (3 less the numerical damping) and a worst length
+  // change of 0.0551 %; bounds 2.99 turns and 0.07 %.
+  EXPECT_GT(angle / (2 * M_PI), 2.99);
+  EXPECT_LT(worst, 7e-4);
 }
 
 }  // namespace
