@@ -268,8 +268,11 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
                 "z %.3e m; %ld steps, %ld setups, %.2f s factorization, %.2f s solves\n",
                 name, f, 100 * (f / f_eb - 1), 100 * (f / f_h - 1), sag, st.steps, st.linear_setups,
                 st.seconds_factorization, st.seconds_solve);
-    EXPECT_NEAR(f / f_eb, 1.0, 0.02);
-    EXPECT_NEAR(f / f_h, 1.0, 0.01);
+    // Measured: IDA +0.51 % from Euler-Bernoulli (the mesh itself is +0.38 %)
+    // and +0.12 % from the mesh's f1, ARKODE +0.48 % and +0.10 %; bounds
+    // 0.75 % and 0.3 %.
+    EXPECT_NEAR(f / f_eb, 1.0, 0.0075);
+    EXPECT_NEAR(f / f_h, 1.0, 0.003);
   };
   double sag = 0;
   {
