@@ -13,8 +13,9 @@
 // from its zero crossings about the mean, the amplitude decay from the first
 // to the last period (undamped, so any decay is the integrator's numerical
 // damping: backward Euler damps strongly, BDF2 a little, the L-stable ESDIRK
-// barely at this accuracy), and the run time. Exits 0 when every frequency is
-// within 2 % of Euler-Bernoulli.
+// barely at this accuracy), and the run time. Exits 0 when every frequency
+// and decay is where the README's table puts it (the bounds beside each
+// integrator below; they are for the default rtol 1e-4).
 #include <bbfem/integrators/make_integrator.hpp>
 #include <bbfem/fem/probe.hpp>
 #include <bbfem/util/timer.hpp>
@@ -100,15 +101,29 @@ int main(int argc, char** argv) {
 
   std::printf("Euler-Bernoulli f1 = %.4f Hz; 3.5 periods; IDA/ARKODE rtol %g\n", f1, rtol);
   std::printf("%-22s %10s %8s %14s %9s %8s\n", "integrator", "f [Hz]", "error", "amplitude decay", "time [s]", "steps");
+  // Bounds: |frequency error| and the amplitude decay's range. Measured (rtol
+  // 1e-4): implicit Euler +0.45 %, decay 0.9058; IDA +0.18 %, 0.9989; ARKODE
+  // +0.20 %, 1.0001. Bounds: 0.75 % for implicit Euler, 0.5 % for IDA and
+  // ARKODE; decay in [0.895, 0.915] for implicit Euler (its numerical damping),
+  // [0.995, 1.005] for IDA and ARKODE.
+  struct Case {
+    const char* name;
+    IntegratorOptions spec;
+    double max_error, min_decay, max_decay;
+  };
   bool ok = true;
-  for (const auto& [name, spec] : {std::pair<const char*, IntegratorOptions>{"implicit Euler h=T/200", euler},
-                                   {"IDA (BDF, order <= 2)", ida},
-                                   {"ARKODE ESDIRK436L2SA", arkode}}) {
-    const Measured m = measure(model, f_ext, spec, end);
+  for (const Case& c : {Case{"implicit Euler h=T/200", euler, 0.0075, 0.895, 0.915},
+                        Case{"IDA (BDF, order <= 2)", ida, 0.005, 0.995, 1.005},
+                        Case{"ARKODE ESDIRK436L2SA", arkode, 0.005, 0.995, 1.005}}) {
+    const Measured m = measure(model, f_ext, c.spec, end);
     const double err = (m.frequency - f1) / f1;
-    std::printf("%-22s %10.4f %+7.2f%% %14.4f %9.2f %8ld\n", name, m.frequency, 100 * err, m.decay, m.seconds,
+    std::printf("%-22s %10.4f %+7.2f%% %14.4f %9.2f %8ld\n", c.name, m.frequency, 100 * err, m.decay, m.seconds,
                 m.steps);
-    ok = ok && std::abs(err) < 0.02;
+    const bool within = std::abs(err) < c.max_error && m.decay >= c.min_decay && m.decay <= c.max_decay;
+    if (!within)
+      std::printf("  outside the bounds: |error| < %.2f %%, decay in [%.3f, %.3f]\n", 100 * c.max_error, c.min_decay,
+                  c.max_decay);
+    ok = ok && within;
   }
   return ok ? 0 : 1;
 }
