@@ -44,8 +44,9 @@ TEST(StaticCantilever, P2MatchesTimoshenkoAndP1Locks) {
   const double e1 = std::abs(tip_deflection(1) - ref) / ref;
   std::printf("Timoshenko tip deflection %.6g; relative error P2 %.4f, P1 %.4f (ratio %.1f)\n", ref,
               e2, e1, e1 / e2);
-  EXPECT_LT(e2, 0.02);
-  EXPECT_GT(e1, 5 * e2);
+  // Measured: P2 1.11 %, P1 49.6 %, ratio 44.6; bounds 1.3 % and a ratio of 35.
+  EXPECT_LT(e2, 0.013);
+  EXPECT_GT(e1, 35 * e2);
 }
 
 TEST(StaticCantilever, TractionLoadSumsToTheTotalForce) {
