@@ -299,6 +299,7 @@ TEST(Corotation, ReferenceStiffnessHasRigidNullSpace) {
 TEST(Corotation, RotationOfPolarAndSvd) {
   std::mt19937 rng(1);
   int polar = 0, svd = 0;
+  double worst_orth = 0, worst_det = 0, worst_sym = 0, worst_backward = 0;  // Newton path, Gaussian F
   for (int k = 0; k < 400; ++k) {
     Eigen::Matrix3d F;
     for (int i = 0; i < 9; ++i) F(i) = gaussian(rng);
@@ -316,13 +317,25 @@ TEST(Corotation, RotationOfPolarAndSvd) {
     // Newton path grows with the conditioning of F (S = sym(R^T F) inherits
     // the error of R in the small singular directions): <= 5e-16 ||F|| for
     // Gaussian F, <= 2e-14 ||F|| for singular values (1, 1e-3, 1e-6).
+    // These 400 samples (printed below): Newton ||R^T R - I|| 5.7e-16,
+    // |det R - 1| 4.4e-16, backward error 3.3e-16 ||F|| (Gaussian F),
+    // ||S - S^T|| 1.5e-16 ||S||. The Newton-path bounds are about 10x the
+    // measured round-off (7e-16 / 5e-16 over 20000 samples), so that FMA
+    // or another Eigen version does not break them: 5e-15, and 1.5e-15 for
+    // the symmetry.
     const bool ill = k % 4 == 3;
-    const double orth_tol = r.used_svd ? 1e-14 : 2e-15;
-    const double backward_tol = r.used_svd ? 1e-14 : ill ? 1e-13 : 2e-15;
+    const double orth_tol = r.used_svd ? 1e-14 : 5e-15;
+    const double backward_tol = r.used_svd ? 1e-14 : ill ? 1e-13 : 5e-15;
     EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), orth_tol);
     EXPECT_NEAR(R.determinant(), 1.0, orth_tol);
-    EXPECT_LT((S - S.transpose()).norm(), 1e-15 * S.norm());
+    EXPECT_LT((S - S.transpose()).norm(), 1.5e-15 * S.norm());
     EXPECT_LT((R * S - F).norm(), backward_tol * F.norm());
+    worst_sym = std::max(worst_sym, (S - S.transpose()).norm() / S.norm());
+    if (!r.used_svd) {
+      worst_orth = std::max(worst_orth, (R.transpose() * R - Eigen::Matrix3d::Identity()).norm());
+      worst_det = std::max(worst_det, std::abs(R.determinant() - 1.0));
+      if (!ill) worst_backward = std::max(worst_backward, (R * S - F).norm() / F.norm());
+    }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(S);
     const Eigen::Vector3d ev = eig.eigenvalues();  // increasing
     // Independent reference: the eigenvalues of S are the singular values,
@@ -350,6 +363,8 @@ TEST(Corotation, RotationOfPolarAndSvd) {
       EXPECT_NEAR(n.R.determinant(), 1.0, orth_tol);
     }
   }
+  std::printf("Newton path: ||R^T R - I|| <= %.2e, |det R - 1| <= %.2e, ||R S - F|| / ||F|| <= %.2e "
+              "(Gaussian F); ||S - S^T|| / ||S|| <= %.2e\n", worst_orth, worst_det, worst_backward, worst_sym);
   EXPECT_GT(polar, 100);
   EXPECT_GT(svd, 100);
 
@@ -700,8 +715,12 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         EXPECT_FALSE(info.rotation_singular);  // pair sums 1, 2, 3
         EXPECT_TRUE(f.allFinite() && Ke.allFinite());
         const bbfem::Rotation r = bbfem::rotation_of(A, threshold);
-        EXPECT_LT((r.R - R90).norm(), 1e-15);
-        EXPECT_LT((r.R * r.S - A).norm(), 1e-15);
+        std::printf("N = %d, threshold %g, F = R90 diag(2, 1, 0): ||R - R90|| %.2e, ||R S - F|| %.2e\n", N,
+                    threshold, (r.R - R90).norm(), (r.R * r.S - A).norm());
+        // Measured 0 and 0 (exact: every entry is representable); bound 4e-15
+        // (about 16 eps of these O(1) matrices) for FMA or another Eigen.
+        EXPECT_LT((r.R - R90).norm(), 4e-15);
+        EXPECT_LT((r.R * r.S - A).norm(), 4e-15);
         // R stays smooth through det F = 0 (the sign fix keeps it
         // continuous while s_2 + s_3 != 0), even where the FD stencil
         // switches between Newton and the SVD (threshold 0).
@@ -741,9 +760,13 @@ TEST(Corotation, FlattenedDegenerateAndMirroredElements) {
         EXPECT_TRUE(f.allFinite() && Ke.allFinite());
         EXPECT_EQ(Ke, tangent<N>(e, x, o, false));
         const bbfem::Rotation r = bbfem::rotation_of(A, threshold);
-        EXPECT_NEAR(r.R.determinant(), 1.0, 1e-15);
-        EXPECT_LT((r.R * r.S - A).norm(), 1e-15);
-        EXPECT_NEAR(r.S.trace(), 1.0, 1e-15);
+        std::printf("N = %d, threshold %g, F = R90 diag(1, 1, -1): |det R - 1| %.2e, ||R S - F|| %.2e, "
+                    "|tr S - 1| %.2e\n", N, threshold, std::abs(r.R.determinant() - 1.0), (r.R * r.S - A).norm(),
+                    std::abs(r.S.trace() - 1.0));
+        // Measured 0, 0, 0 (exact); bounds 4e-15 (about 16 eps), as above.
+        EXPECT_NEAR(r.R.determinant(), 1.0, 4e-15);
+        EXPECT_LT((r.R * r.S - A).norm(), 4e-15);
+        EXPECT_NEAR(r.S.trace(), 1.0, 4e-15);
       }
       // Nearly mirrored (s = 1, 1, -(1 - 1e-10)): ill-conditioned, fallback;
       // with singular_limit 0 the exact tangent is computed (finite, huge).
