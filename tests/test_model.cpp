@@ -52,9 +52,28 @@ TEST_P(Assembly, MatchesDenseSumWithPartiallyClampedNodes) {
   for (int a = 0; a < K.n; ++a)
     for (int b = 0; b < K.n; ++b) err = std::max(err, std::abs(Kd(a, b) - ref(free[a], free[b])));
   EXPECT_LT(err, 1e-14 * scale);
-  // Every pattern entry couples two nodes of a common element: the pattern
-  // has no entry that the dense sum cannot reach, except exact cancellations.
-  EXPECT_EQ(K.nonzeros(), static_cast<int>(K.values.size()));
+  // The pattern is exactly the structural nonzeros of the dense sum: the
+  // free-DOF pairs whose nodes share an element (all 3 x 3 components),
+  // whatever their values (an exact cancellation keeps its entry).
+  const int n_all = 3 * m.space.num_control_points();
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> coupled =
+      Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n_all, n_all, false);
+  for (int e = 0; e < m.mesh.num_tets(); ++e)
+    for (int i = 0; i < m.space.nodes_per_element; ++i)
+      for (int j = 0; j < m.space.nodes_per_element; ++j)
+        coupled.block<3, 3>(3 * m.space.nodes(e)[i], 3 * m.space.nodes(e)[j]).setConstant(true);
+  int structural = 0;
+  for (int a = 0; a < K.n; ++a)
+    for (int b = 0; b < K.n; ++b) {
+      structural += coupled(free[a], free[b]);
+      // every numerical nonzero of the reference is reached by a coupling
+      if (ref(free[a], free[b]) != 0) ASSERT_TRUE(coupled(free[a], free[b])) << a << ", " << b;
+    }
+  ASSERT_EQ(K.nonzeros(), static_cast<int>(K.values.size()));
+  EXPECT_EQ(K.nonzeros(), structural);
+  for (int c = 0; c < K.n; ++c)
+    for (int k = K.col_start[c]; k < K.col_start[c + 1]; ++k)
+      ASSERT_TRUE(coupled(free[K.row_index[k]], free[c])) << "pattern entry " << K.row_index[k] << ", " << c;
 }
 
 TEST_P(Assembly, MassTotalsRhoVolumePerComponent) {
