@@ -79,25 +79,43 @@ TEST(Scene, FullSceneParsesWithTheRightValues) {
 }
 
 TEST(Scene, AbsentKeysKeepTheDefaults) {
+  // The literal defaults, not the struct's own (which would agree with any
+  // change to it). Those the README documents are marked "README".
   const Scene s = parse_scene(R"({"mesh": {"box": {}}})", "a.json", "");
-  const Scene d;  // the struct defaults are the schema defaults
-  EXPECT_EQ(s.mesh.size, d.mesh.size);
-  EXPECT_EQ(s.mesh.cells, d.mesh.cells);
-  EXPECT_EQ(s.degree, 2);
+  EXPECT_EQ(s.mesh.size, Eigen::Vector3d(1, 0.1, 0.1));
+  EXPECT_EQ(s.mesh.cells, (std::array<int, 3>{20, 2, 2}));
+  EXPECT_EQ(s.mesh.origin, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.degree, 2);  // README
   EXPECT_EQ(s.material.model, MaterialSpec::Model::linear);
-  EXPECT_EQ(s.material.young, d.material.young);
-  EXPECT_EQ(s.material.inversion_threshold, 0.0);
+  EXPECT_EQ(s.material.young, 1e6);
+  EXPECT_EQ(s.material.poisson, 0.3);
+  EXPECT_EQ(s.material.density, 1000.0);
+  EXPECT_EQ(s.material.inversion_threshold, 0.0);  // README
+  EXPECT_EQ(s.material.corotation, MaterialSpec::Corotation::consistent);  // README
   EXPECT_TRUE(s.material.regions.empty());
   EXPECT_EQ(s.gravity, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.damping_mass, 0.0);
+  EXPECT_EQ(s.damping_stiffness, 0.0);
   EXPECT_TRUE(s.fixed.empty());
   EXPECT_TRUE(s.loads.empty());
   EXPECT_TRUE(s.probes.empty());
+  EXPECT_EQ(s.initial.scale, Eigen::Vector3d::Ones());
+  EXPECT_EQ(s.initial.velocity, Eigen::Vector3d::Zero());
+  EXPECT_FALSE(s.initial.angular_velocity);
   EXPECT_EQ(s.integrator.method, IntegratorSpec::Method::static_solve);
-  EXPECT_EQ(s.integrator.dt, d.integrator.dt);
-  EXPECT_EQ(s.integrator.table, d.integrator.table);
-  EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::exact);
-  EXPECT_EQ(s.material.corotation, MaterialSpec::Corotation::consistent);
-  EXPECT_EQ(s.time.end, d.time.end);
+  EXPECT_EQ(s.integrator.dt, 1e-3);
+  EXPECT_EQ(s.integrator.newton, IntegratorSpec::Newton::linearized);
+  EXPECT_EQ(s.integrator.tol, 1e-8);
+  EXPECT_EQ(s.integrator.max_newton_iterations, 20);
+  EXPECT_EQ(s.integrator.rtol, 1e-6);
+  EXPECT_EQ(s.integrator.atol, 1e-9);  // README
+  EXPECT_EQ(s.integrator.max_order, 2);  // README
+  EXPECT_EQ(s.integrator.table, "ARKODE_ESDIRK436L2SA_6_3_4");  // README
+  EXPECT_EQ(s.integrator.max_step, 0.0);
+  EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::exact);  // README
+  EXPECT_EQ(s.integrator.linear_solver, IntegratorSpec::LinearSolver::klu);  // README
+  EXPECT_EQ(s.time.end, 1.0);
+  EXPECT_EQ(s.time.output_every, 0.01);
   EXPECT_FALSE(s.output.vtu);
   EXPECT_NO_THROW(check_supported(s));
 }
