@@ -251,23 +251,51 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   const double end = 0.2;
   FallingBar bar;
   const int n = bar.system.size();
-  Eigen::VectorXd u_ida, v_ida, u_ark, v_ark;
-  IntegratorSummary st_ida, st_ark;
+  Eigen::VectorXd u_ida, v_ida, u_ark, v_ark, u_direct, v_direct;
+  IntegratorSummary st_ida, st_ark, st_direct;
+  // Rotation refreshes of each integrator's run (the counter is the shared
+  // system's).
+  long rot_ida = 0, rot_ark = 0, rot_eul = 0;
+  const auto rotations = [&] { return bar.system.counters().rotation_updates; };
   {
+    // An output on the way must not matter: the run below reaches 0.1
+    // with no output before it, this one with one at 0.05 (half the cost of
+    // repeating the whole run).
+    IdaOptions o;
+    o.rtol = 1e-8;
+    o.atol = 1e-10;
+    IdaIntegrator ida(bar.system, o);
+    State s{0.0, bar.zero, bar.zero};
+    ida.step_to(s, 0.05);
+    ida.step_to(s, 0.1);
+    u_direct = s.u;
+    v_direct = s.v;
+    st_direct = ida.summary();
+  }
+  Eigen::VectorXd u_mid, v_mid;
+  long steps_mid = 0, newton_mid = 0;
+  {
+    const long before = rotations();
     IdaOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
     IdaIntegrator ida(bar.system, o);
     State s{0.0, bar.zero, bar.zero};
     ida.step_to(s, 0.1);  // an output on the way must not matter
+    u_mid = s.u;
+    v_mid = s.v;
+    steps_mid = ida.summary().steps;
+    newton_mid = ida.summary().newton_iterations;
     ida.step_to(s, end);
     EXPECT_DOUBLE_EQ(s.t, end);
     u_ida = s.u;
     v_ida = s.v;
     st_ida = ida.summary();
     EXPECT_EQ(st_ida.restarts, 0);
+    rot_ida = rotations() - before;
   }
   {
+    const long before = rotations();
     ArkodeOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
@@ -278,6 +306,7 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
     u_ark = s.u;
     v_ark = s.v;
     st_ark = ark.summary();
+    rot_ark = rotations() - before;
   }
   // Implicit Euler is first order and damps what it does not resolve: at
   // h = 1e-4 its error in this motion is of order omega h for the modes
@@ -288,7 +317,9 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   Eigen::VectorXd u_eul = bar.zero, v_eul = bar.zero;
   auto klu = make_klu_solver();
   ImplicitEuler euler(bar.system, {1e-4, true, 1e-10, 20});
+  const long before = rotations();
   for (int k = 0; k < 2000; ++k) euler.step(u_eul, v_eul);
+  rot_eul = rotations() - before;
   const double scale = u_ida.norm();
   const double ida_ark = (u_ida - u_ark).norm() / scale, eul_ida = (u_eul - u_ida).norm() / scale;
   const double v_ida_ark = (v_ida - v_ark).norm() / v_ida.norm();
@@ -304,8 +335,27 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   EXPECT_LT(ida_ark, 1e-6);
   EXPECT_LT(v_ida_ark, 3e-5);
   EXPECT_LT(eul_ida, 2e-3);
-  // Every residual / right-hand side evaluation refreshed the rotations.
-  EXPECT_GT(bar.system.counters().rotation_updates, st_ida.newton_iterations + st_ark.newton_iterations);
+  // The output at 0.05 changed nothing: IDA steps past it and interpolates,
+  // so the step sequence is the same. Measured: the same steps and Newton
+  // iterations, and identical states (difference 0); bound 1e-14.
+  const double output_effect = (u_mid - u_direct).norm() / u_mid.norm();
+  const double output_effect_v = (v_mid - v_direct).norm() / v_mid.norm();
+  std::printf("  IDA to 0.1 without and with an output at 0.05: %ld and %ld steps, %ld and %ld Newton iterations; "
+              "relative differences u %.2e v %.2e\n", steps_mid, st_direct.steps, newton_mid,
+              st_direct.newton_iterations, output_effect, output_effect_v);
+  EXPECT_EQ(st_direct.steps, steps_mid);
+  EXPECT_EQ(st_direct.newton_iterations, newton_mid);
+  EXPECT_LT(output_effect, 1e-14);
+  EXPECT_LT(output_effect_v, 1e-14);
+  std::printf("  rotation refreshes: IDA %ld, ARKODE %ld, implicit Euler %ld (%ld Newton iterations)\n", rot_ida,
+              rot_ark, rot_eul, euler.stats().newton_iterations);
+  // Every residual / right-hand side evaluation refreshed the rotations:
+  // at least once per Newton iteration, in each integrator's own run
+  // (measured: IDA 38311 for 38290 iterations, ARKODE 32797 for 22775,
+  // implicit Euler 7996 for 3998).
+  EXPECT_GE(rot_ida, st_ida.newton_iterations);
+  EXPECT_GE(rot_ark, st_ark.newton_iterations);
+  EXPECT_GE(rot_eul, euler.stats().newton_iterations);
   (void)n;
 }
 
