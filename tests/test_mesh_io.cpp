@@ -16,6 +16,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -1071,11 +1072,14 @@ TEST(ReadVtu, DataArraysAreChecked) {
 // ------------------------------------------------------------ robustness
 
 // Whatever is wrong, the reader throws std::runtime_error with one
-// "<source>:<line>: " line, and nothing else escapes.
-void expect_clean_failure_or_mesh(const std::function<void()>& read, const std::set<std::string>& sources,
-                                  const std::string& input) {
+// "<source>:<line>: " line, and nothing else escapes. Returns whether it
+// read a mesh (into *mesh).
+bool expect_clean_failure_or_mesh(const std::function<TetMesh()>& read, const std::set<std::string>& sources,
+                                  const std::string& input, TetMesh* mesh = nullptr) {
   try {
-    read();
+    TetMesh m = read();
+    if (mesh) *mesh = std::move(m);
+    return true;
   } catch (const std::runtime_error& e) {
     const std::string message = e.what();
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
@@ -1091,35 +1095,62 @@ void expect_clean_failure_or_mesh(const std::function<void()>& read, const std::
   } catch (...) {
     ADD_FAILURE() << "not a std::runtime_error for input:\n" << input;
   }
+  return false;
+}
+
+bool same_mesh(const TetMesh& a, const TetMesh& b) {
+  if (a.num_vertices() != b.num_vertices() || a.tets != b.tets) return false;
+  for (int i = 0; i < a.num_vertices(); ++i)
+    if (std::memcmp(a.vertices[i].data(), b.vertices[i].data(), 3 * sizeof(double)) != 0) return false;
+  return true;
 }
 
 // Every prefix of `text`, and `text` with any one byte changed to one of a
-// few telling ones, read by `read`.
-void every_truncation_and_byte_change(const std::string& text, const std::function<void(const std::string&)>& read,
+// few telling ones, read by `read`. A strict prefix must fail unless it
+// drops only text that carries none of the mesh: a prefix that parses must
+// give the full file's mesh, vertex for vertex and tet for tet. Measured on
+// the files below, the prefixes that parse drop only a final line break, a
+// trailing comment, sections the reader skips ($NodeData, $Periodic), or
+// the last digits of an unused (mid-edge) node of a 10-node TetGen mesh:
+// 1 to 22 of each file's prefixes, none to another mesh.
+void every_truncation_and_byte_change(const std::string& text, const std::function<TetMesh(const std::string&)>& read,
                                       const std::set<std::string>& sources) {
-  for (std::size_t n = 0; n <= text.size(); ++n) {
+  const TetMesh full = read(text);
+  std::size_t shortest = text.size();
+  int parsed = 0, different = 0;
+  for (std::size_t n = 0; n < text.size(); ++n) {
     const std::string cut = text.substr(0, n);
-    expect_clean_failure_or_mesh([&] { read(cut); }, sources, cut);
+    TetMesh mesh;
+    if (!expect_clean_failure_or_mesh([&] { return read(cut); }, sources, cut, &mesh)) continue;
+    ++parsed;
+    shortest = std::min(shortest, n);
+    if (!same_mesh(mesh, full)) {
+      ++different;
+      ADD_FAILURE() << "a prefix of " << n << " of " << text.size()
+                    << " bytes reads as another mesh; it drops:\n" << text.substr(n);
+    }
   }
+  std::printf("  %d of %zu strict prefixes parse (%d to another mesh); shortest %zu bytes, dropped: \"%s\"\n",
+              parsed, text.size(), different, shortest, text.substr(shortest).c_str());
   for (std::size_t i = 0; i < text.size(); ++i) {
     for (const char c : {'x', '\0', '-', '9', '\n', '#', '\xff', '$', '<', '"'}) {
       std::string changed = text;
       changed[i] = c;
-      expect_clean_failure_or_mesh([&] { read(changed); }, sources, changed);
+      expect_clean_failure_or_mesh([&] { return read(changed); }, sources, changed);
     }
   }
 }
 
 TEST(Robustness, MeditEveryTruncationAndByteChangeFailsCleanly) {
   every_truncation_and_byte_change(read_file(kDataDir / "good" / "extra_sections.mesh"),
-                                   [](const std::string& t) { read_text(t); }, {"test.mesh"});
+                                   [](const std::string& t) { return read_text(t); }, {"test.mesh"});
 }
 
 TEST(Robustness, GmshEveryTruncationAndByteChangeFailsCleanly) {
   for (const char* name : {"gmsh22_cube.msh", "gmsh41_cube.msh", "gmsh22_quadratic.msh"}) {
     SCOPED_TRACE(name);
     every_truncation_and_byte_change(read_file(kDataDir / "good" / name),
-                                     [](const std::string& t) { read_gmsh_text(t); }, {"test.msh"});
+                                     [](const std::string& t) { return read_gmsh_text(t); }, {"test.msh"});
   }
 }
 
@@ -1128,9 +1159,9 @@ TEST(Robustness, TetgenEveryTruncationAndByteChangeFailsCleanly) {
     SCOPED_TRACE(name);
     const std::string node = read_file(kDataDir / "good" / (std::string(name) + ".node"));
     const std::string ele = read_file(kDataDir / "good" / (std::string(name) + ".ele"));
-    every_truncation_and_byte_change(node, [&](const std::string& t) { read_tetgen_text(t, ele); },
+    every_truncation_and_byte_change(node, [&](const std::string& t) { return read_tetgen_text(t, ele); },
                                      {"test.node", "test.ele"});
-    every_truncation_and_byte_change(ele, [&](const std::string& t) { read_tetgen_text(node, t); },
+    every_truncation_and_byte_change(ele, [&](const std::string& t) { return read_tetgen_text(node, t); },
                                      {"test.node", "test.ele"});
   }
 }
@@ -1139,7 +1170,7 @@ TEST(Robustness, VtuEveryTruncationAndByteChangeFailsCleanly) {
   for (const char* name : {"paraview_cube.vtu", "vtu_quadratic.vtu"}) {
     SCOPED_TRACE(name);
     every_truncation_and_byte_change(read_file(kDataDir / "good" / name),
-                                     [](const std::string& t) { read_vtu_text(t); }, {"test.vtu"});
+                                     [](const std::string& t) { return read_vtu_text(t); }, {"test.vtu"});
   }
 }
 
