@@ -491,6 +491,11 @@ TEST_F(SurfaceMesher, SameSeedGivesTheSameMesh) {
   sa << fa.rdbuf();
   sb << fb.rdbuf();
   EXPECT_EQ(sa.str(), sb.str());
+  // And the seed matters: another seed places the refinement points
+  // elsewhere, so "same seed, same mesh" is not met by a seed-blind mesher.
+  SurfaceMeshOptions other = o;
+  other.seed = 8;
+  EXPECT_FALSE(same_mesh(a, mesh_surface(path("sphere.off"), other)));
   // Each optimisation on its own is deterministic as well.
   SurfaceMeshOptions lloyd = o;
   lloyd.lloyd = true;
@@ -588,7 +593,9 @@ TEST(SurfaceMesherElephant, MeshesWithinTheTetBudget) {
   o.seed = static_cast<unsigned>(scene.mesh.seed);
   SurfaceMeshReport report;
   const TetMesh mesh = mesh_surface(elephant, o, &report);
-  expect_good_mesh(mesh, s.volume, 0.10);
+  // Measured -4.45 % (the facet distance cuts the trunk's and ears' thin
+  // parts); bound 6 %.
+  expect_good_mesh(mesh, s.volume, 0.06);
   EXPECT_GE(mesh.num_tets(), 800);
   EXPECT_LE(mesh.num_tets(), 2500);
   EXPECT_EQ(mesh_quality(mesh).components, 1);
