@@ -2,9 +2,13 @@
 // elimination, boundary faces and body forces.
 #include <bbfem/fem/boundary.hpp>
 #include <bbfem/fem/model.hpp>
+#include <bbfem/fem/probe.hpp>
 #include <bbfem/util/error.hpp>
 
 #include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
 
 namespace bbfem {
 namespace {
@@ -221,6 +225,99 @@ TEST(BBSpace, EdgeControlPointsAtMidpointsAndShared) {
       EXPECT_LT((s.rest_positions[s.nodes(e)[4 + k]] - mid).norm(), 1e-15);
     }
 }
+
+// ---- Probes away from vertices, face-load weights per node ----
+
+/// A quadratic vector field: one polynomial per component, all ten monomials.
+Vec3 quadratic(const Vec3& x) {
+  const double a = x.x(), b = x.y(), c = x.z();
+  return Vec3(1 + 2 * a - b + 0.5 * c + a * a - 3 * a * b + b * c + 0.25 * c * c,
+              -0.3 + b * b - 2 * a * c + 4 * c + 0.7 * a * b - a * a,
+              2 - a + 3 * b * b + 1.5 * a * c - c * c + b * c);
+}
+
+TEST(Probe, InteriorPointsOfQuadraticElementsEvaluateAQuadraticExactly) {
+  // P2 Bernstein-Bezier reproduces quadratics. Its coefficients are not
+  // nodal values: corners b_i = q(x_i), edges b_ij = 2 q(mid) - (q_i + q_j)/2.
+  const Model m = make_model(box_mesh(Vec3(1, 0.6, 0.4), {2, 2, 1}), 2, MaterialSpec{}, {});
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * m.space.num_control_points());
+  for (int e = 0; e < m.mesh.num_tets(); ++e) {
+    const int* nodes = m.space.nodes(e);
+    for (int i = 0; i < 4; ++i) u.segment<3>(3 * nodes[i]) = quadratic(m.space.rest_positions[nodes[i]]);
+    for (int k = 0; k < 6; ++k) {
+      const Vec3 qa = quadratic(m.space.rest_positions[nodes[kTetEdges[k][0]]]);
+      const Vec3 qb = quadratic(m.space.rest_positions[nodes[kTetEdges[k][1]]]);
+      u.segment<3>(3 * nodes[4 + k]) = 2 * quadratic(m.space.rest_positions[nodes[4 + k]]) - 0.5 * (qa + qb);
+    }
+  }
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> uniform(0.05, 1.0);
+  double worst = 0;
+  for (int n = 0; n < 200; ++n) {
+    const int e = static_cast<int>(rng() % static_cast<unsigned>(m.mesh.num_tets()));
+    Eigen::Vector4d lambda(uniform(rng), uniform(rng), uniform(rng), uniform(rng));
+    lambda /= lambda.sum();  // strictly inside
+    Vec3 x = Vec3::Zero();
+    for (int i = 0; i < 4; ++i) x += lambda[i] * m.mesh.vertices[m.mesh.tets[e][i]];
+    const auto at = locate_point(m.mesh, x);
+    ASSERT_TRUE(at.has_value());
+    EXPECT_GT(at->lambda.minCoeff(), 0.0);  // found inside an element, not on a face
+    const Vec3 got = evaluate_field(m, *at, u);
+    worst = std::max(worst, (got - quadratic(x)).norm());
+    EXPECT_LT((got - quadratic(x)).norm(), 1e-12) << "at " << x.transpose();
+  }
+  // The nodal values themselves would be wrong away from the vertices: the
+  // test can tell the two apart.
+  Eigen::VectorXd nodal = u;
+  for (int cp = 0; cp < m.space.num_control_points(); ++cp)
+    nodal.segment<3>(3 * cp) = quadratic(m.space.rest_positions[cp]);
+  const Vec3 x(0.3, 0.2, 0.15);
+  EXPECT_GT((evaluate_field(m, *locate_point(m.mesh, x), nodal) - quadratic(x)).norm(), 1e-3);
+  std::cout << "largest error at 200 interior points: " << worst << "\n";
+}
+
+/// Two separate tets with faces in the plane x = 0 of areas 1/2 and 3.
+TetMesh two_tets_on_a_wall() {
+  TetMesh mesh;
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(1, 0, 0),
+                   Vec3(0, 5, 0), Vec3(0, 7, 0), Vec3(0, 5, 3), Vec3(1, 5, 0)};
+  mesh.tets = {{0, 1, 2, 3}, {4, 5, 6, 7}};
+  for (Tet& t : mesh.tets)
+    if (signed_volume(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]], mesh.vertices[t[3]]) < 0)
+      std::swap(t[1], t[2]);
+  return mesh;
+}
+
+class FaceLoad : public ::testing::TestWithParam<int> {};
+
+TEST_P(FaceLoad, EachFaceNodeGetsTheIntegralOfItsBasisFunction) {
+  // int_face B_I dA = A p! 2! / (p + 2)!: A/3 at each corner for p = 1, A/6
+  // at each of the six face nodes (corners and edges alike) for p = 2; the
+  // traction is F / (A_1 + A_2), every other node gets nothing.
+  const int p = GetParam();
+  const Model m = make_model(two_tets_on_a_wall(), p, MaterialSpec{}, {});
+  LoadSpec load;
+  load.box.min = Vec3(-1e-9, -1, -1);
+  load.box.max = Vec3(1e-9, 10, 10);
+  load.total_force = Vec3(3.5, -7, 1);
+  const Eigen::VectorXd f = traction_load(m, boundary_faces(m.mesh), load, 0);
+  const Vec3 t = load.total_force / 3.5;
+  const double share = p == 1 ? 1.0 / 3 : 1.0 / 6;
+  const std::array<double, 2> area = {0.5, 3.0};
+  int loaded = 0;
+  for (int e = 0; e < 2; ++e)
+    for (int i = 0; i < m.space.nodes_per_element; ++i) {
+      const int cp = m.space.nodes(e)[i];
+      const bool on_wall = std::abs(m.space.rest_positions[cp].x()) < 1e-12;
+      const Vec3 expected = on_wall ? Vec3(t * area[e] * share) : Vec3::Zero();
+      loaded += on_wall;
+      EXPECT_LT((f.segment<3>(3 * cp) - expected).norm(), 1e-14 * load.total_force.norm())
+          << "tet " << e << " node " << i << ": " << f.segment<3>(3 * cp).transpose();
+    }
+  EXPECT_EQ(loaded, p == 1 ? 6 : 12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Degrees, FaceLoad, ::testing::Values(1, 2));
 
 }  // namespace
 }  // namespace bbfem
