@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -262,6 +263,13 @@ TEST_F(Cli, SpinningFreeBodyConservesEnergyAndAngularMomentum) {
   const double I = 40 * (1 + 0.04) / 12;
   EXPECT_NEAR(m(0, "ly"), I, 1e-12 * I);
   EXPECT_NEAR(m(0, "lz"), 3 * I, 1e-12 * I);
+  EXPECT_LT(std::abs(m(0, "lx")), 1e-12 * I);
+  for (const char* c : {"px", "py", "pz"}) EXPECT_LT(std::abs(m(0, c)), 1e-12 * I) << c;
+  // The initial spin {"angular": w} about the centroid: kinetic 1/2 w.I w
+  // (I_xx plays no part, w_x = 0) = 1/2 (1 I_yy + 9 I_zz) = 17.33 J, at rest shape.
+  EXPECT_EQ(e(0, "t"), 0);
+  EXPECT_NEAR(e(0, "kinetic"), 0.5 * 10 * I, 1e-12 * 0.5 * 10 * I);
+  EXPECT_EQ(e(0, "elastic"), 0);
   // Measured: 4e-11 (of |L| = 11).
   for (const char* c : {"lx", "ly", "lz"}) EXPECT_LT(m.drift(c), 1e-8 * 3 * I) << c;
   for (const char* c : {"px", "py", "pz"}) EXPECT_LT(m.max(c), 1e-10) << c;
@@ -285,6 +293,9 @@ TEST_F(Cli, FreeBodyMomentumIsMassTimesVelocity) {
       EXPECT_NEAR(m(row, l[a]), mass * (c[b] * v[d] - c[d] * v[b]), 1e-11 * mass * 3) << l[a] << " at row " << row;
     }
   const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  // The initial velocity: 1/2 m |v|^2 = 280 J at t = 0.
+  EXPECT_EQ(e(0, "t"), 0);
+  EXPECT_NEAR(e(0, "kinetic"), 0.5 * mass * 14, 1e-12 * 0.5 * mass * 14);
   EXPECT_NEAR(e(e.size() - 1, "kinetic"), 0.5 * mass * 14, 1e-10 * mass);
   EXPECT_LT(e.max("elastic"), 1e-20);  // a rigid translation
 }
@@ -429,6 +440,138 @@ TEST_F(Cli, EnergyGrowthOfAnUndampedRunIsADivergence) {
   // The same scene with the default BDF2 completes.
   const Result ok = bbfem("run scene.json --out out2 --set integrator.max_order=2 --set time.end=1");
   EXPECT_EQ(ok.status, 0) << ok.err;
+}
+
+// ---- IDA and ARKODE end to end ----
+
+/// A clamped bar sagging under gravity for 0.2 s, output every 0.03 s (the
+/// last output clipped to the end), two probes.
+std::string sagging_bar(const std::string& method) {
+  return R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
+    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "gravity": [0, 0, -9.81], "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "integrator": {"method": ")" + method + R"(", "rtol": 1e-4, "atol": 1e-6},
+    "time": {"end": 0.2, "output_every": 0.03},
+    "probes": [{"name": "tip", "point": [1.0, 0.1, 0.1]}, {"name": "middle", "point": [0.5, 0.1, 0.2]}]})";
+}
+
+/// Runs the sagging bar with `method` and checks the output folder.
+void check_sundials_run(const fs::path& out, const std::string& method) {
+  // t = 0, then k * 0.03 (not accumulated) for k = 1..6, then the end.
+  std::vector<double> times = {0.0};
+  for (int k = 1; k <= 6; ++k) times.push_back(k * 0.03);
+  times.push_back(0.2);
+  const auto probes = csv_rows(slurp(out / "probes.csv"));
+  ASSERT_EQ(probes.size(), 2 * times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_EQ(std::stod(probes[2 * k][0]), times[k]) << "row " << 2 * k;  // exact, not near
+    EXPECT_EQ(std::stod(probes[2 * k + 1][0]), times[k]) << "row " << 2 * k + 1;
+    EXPECT_EQ(probes[2 * k][1], "tip");
+    EXPECT_EQ(probes[2 * k + 1][1], "middle");
+  }
+  EXPECT_EQ(std::stod(probes[1][4]), 0);  // at rest at t = 0
+  EXPECT_LT(std::stod(probes[probes.size() - 2][4]), -1e-3);  // the tip sags
+  const Table solver(slurp(out / "solver.csv"), "t,steps,newton_iterations,last_step,svd_fallbacks,inverted");
+  ASSERT_EQ(solver.size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_EQ(solver(k, "t"), times[k]) << k;
+    if (k > 0) {
+      EXPECT_GE(solver(k, "steps"), solver(k - 1, "steps")) << k;
+      EXPECT_GT(solver(k, "last_step"), 0) << k;
+    }
+    EXPECT_EQ(solver(k, "inverted"), 0) << k;
+  }
+  const auto stats = nlohmann::json::parse(slurp(out / "stats.json"));
+  EXPECT_EQ(stats["method"], method);
+  EXPECT_EQ(stats["completed"], true);
+  EXPECT_FALSE(stats.contains("error"));
+  const auto& c = stats["counters"];
+  EXPECT_EQ(c["steps"].get<double>(), solver(solver.size() - 1, "steps"));
+  EXPECT_GT(c["steps"].get<long>(), 0);
+  EXPECT_GE(c["newton_iterations"].get<long>(), c["steps"].get<long>());
+  EXPECT_GT(c["residual_evaluations"].get<long>(), 0);
+  EXPECT_GT(c["linear_setups"].get<long>(), 0);
+  EXPECT_GE(c["rotation_updates"].get<long>(), c["residual_evaluations"].get<long>());
+  for (const char* k : {"jacobian_evaluations", "convergence_failures", "svd_fallbacks", "singular_rotations"})
+    EXPECT_TRUE(c.contains(k)) << k;
+  EXPECT_EQ(Table(slurp(out / "energy.csv"), kEnergyHeader).size(), times.size());
+  EXPECT_EQ(Table(slurp(out / "momentum.csv"), kMomentumHeader).size(), times.size());
+}
+
+/// Asking for more accuracy than doubles carry makes SUNDIALS fail in its
+/// first step (IDA_TOO_MUCH_ACC / ARK_TOO_MUCH_ACC): exit status 1, the
+/// SUNDIALS function named, and the t = 0 rows kept.
+void check_sundials_failure(const Result& r, const fs::path& out, const std::string& function) {
+  EXPECT_EQ(r.status >> 8, 1) << r.err;
+  EXPECT_NE(r.err.find(function), std::string::npos) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(out / "stats.json"));
+  EXPECT_EQ(stats["completed"], false);
+  ASSERT_TRUE(stats.contains("error"));
+  EXPECT_NE(stats["error"].get<std::string>().find(function + " failed"), std::string::npos) << stats["error"];
+  const auto probes = csv_rows(slurp(out / "probes.csv"));
+  ASSERT_GE(probes.size(), 2u);
+  EXPECT_EQ(std::stod(probes[0][0]), 0);
+  EXPECT_LT(probes.size(), 16u);  // not every output time
+}
+
+TEST_F(Cli, IdaRunWritesEveryOutputTimeAndItsCounters) {
+  write("scene.json", sagging_bar("ida"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  check_sundials_run(dir_ / "out", "ida");
+  const Result bad = bbfem("run scene.json --out bad --set integrator.rtol=1e-30 --set integrator.atol=1e-30");
+  check_sundials_failure(bad, dir_ / "bad", "IDASolve");
+}
+
+TEST_F(Cli, ArkodeRunWritesEveryOutputTimeAndItsCounters) {
+  write("scene.json", sagging_bar("arkode"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  check_sundials_run(dir_ / "out", "arkode");
+  const Result bad = bbfem("run scene.json --out bad --set integrator.rtol=1e-30 --set integrator.atol=1e-30");
+  check_sundials_failure(bad, dir_ / "bad", "ARKStepEvolve");
+}
+
+TEST_F(Cli, CompareSweepsTheThreeIntegratorsAgainstAReference) {
+  // A small sagging bar: 4 implicit Euler steps halving from dt, IDA and
+  // ARKODE at rtol 1e-3 ... 1e-7, each against ARKODE at rtol 1e-10.
+  write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [3, 1, 1]}}, "degree": 1,
+    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "gravity": [0, 0, -9.81], "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "integrator": {"method": "implicit-euler", "dt": 0.01},
+    "time": {"end": 0.2, "output_every": 0.05}})");
+  const Result r = bbfem("compare scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string text = slurp(dir_ / "out/work_precision.csv");
+  EXPECT_EQ(text.substr(0, text.find('\n')), "method,parameter,error,seconds,steps,newton_iterations,status");
+  const auto rows = csv_rows(text);
+  ASSERT_EQ(rows.size(), 14u);
+  const std::vector<std::string> dts = {"dt=0.01", "dt=0.005", "dt=0.0025", "dt=0.00125"};
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    ASSERT_EQ(rows[k].size(), 7u) << k;
+    const std::string method = k < 4 ? "implicit-euler" : k < 9 ? "ida" : "arkode";
+    EXPECT_EQ(rows[k][0], method) << k;
+    EXPECT_EQ(rows[k][1], k < 4 ? dts[k] : "rtol=1e-" + std::to_string(3 + (k - 4) % 5)) << k;
+    EXPECT_GT(std::stod(rows[k][2]), 0) << k;
+    EXPECT_GE(std::stod(rows[k][3]), 0) << k;
+    EXPECT_GT(std::stol(rows[k][4]), 0) << k;
+    EXPECT_GE(std::stol(rows[k][5]), std::stol(rows[k][4])) << k;
+    EXPECT_EQ(rows[k][6], "ok") << k;
+  }
+  // Implicit Euler is first order: each halving of dt halves the error
+  // (measured ratios 1.88, 1.92, 1.95).
+  for (std::size_t k = 1; k < 4; ++k) {
+    const double ratio = std::stod(rows[k - 1][2]) / std::stod(rows[k][2]);
+    std::cout << rows[k][1] << ": error ratio " << ratio << "\n";
+    EXPECT_GT(ratio, 1.6) << rows[k][1];
+    EXPECT_LT(ratio, 2.4) << rows[k][1];
+  }
+  EXPECT_EQ(std::stol(rows[3][4]), 8 * std::stol(rows[0][4]));  // 20 -> 160 steps
+  // Tighter rtol, smaller error (from 1e-3 to 1e-7, either integrator).
+  for (std::size_t k : {4u, 9u}) EXPECT_LT(std::stod(rows[k + 4][2]), std::stod(rows[k][2])) << rows[k][0];
+  const std::string svg = slurp(dir_ / "out/work_precision.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
 }
 
 TEST_F(Cli, SetOverridesAKey) {
