@@ -20,6 +20,13 @@ foreach(example squashed_cube twisted_bar cantilever_vibration)
   add_executable(${example} teaching/${example}.cpp)
   target_link_libraries(${example} PRIVATE bbfem::integrators bbfem::scene bbfem::meshing)
   if(BBFEM_BUILD_TESTS)
-    add_test(NAME example_${example} COMMAND ${example} WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+    # Each runs in its own fresh folder, build/examples/test-output/<name>,
+    # so that what it writes (twisted_bar_out/ ...) stays out of build/.
+    set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output/${example})
+    add_test(NAME example_${example}_output_dir
+      COMMAND ${CMAKE_COMMAND} -DDIR=${out} -P ${PROJECT_SOURCE_DIR}/cmake/fresh_dir.cmake)
+    set_tests_properties(example_${example}_output_dir PROPERTIES FIXTURES_SETUP example_${example}_dir)
+    add_test(NAME example_${example} COMMAND ${example} WORKING_DIRECTORY ${out})
+    set_tests_properties(example_${example} PROPERTIES FIXTURES_REQUIRED example_${example}_dir)
   endif()
 endforeach()

@@ -1,5 +1,6 @@
 // Scene-level tests: the bbfem program run on scene files, its output folder
 // and its errors.
+#include "test_support.hpp"
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -35,12 +36,7 @@ std::string slurp(const fs::path& p) {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    // The process id keeps two suites running at once apart.
-    dir_ = fs::temp_directory_path() /
-           (std::string("bbfem_cli_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = bbfem_test::scratch_dir("cli");  // fresh, named with the process id
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -5,6 +5,7 @@
 // matrices and against central differences of the residual / right-hand
 // side; and condensed and full2n trajectories agreeing within the
 // integration error (IDA and ARKODE, linear and corotational material).
+#include "test_support.hpp"
 #include "sundials_fixtures.hpp"
 #include <bbfem/integrators/arkode_integrator.hpp>
 #include <bbfem/integrators/ida_integrator.hpp>
@@ -32,7 +33,7 @@ struct DampedBar {
   MechanicalSystem system{bar.model, corotational_exact(0.7, 2e-3), gravity(bar.model)};
   int n = system.size();
   Eigen::VectorXd y = (Eigen::VectorXd(2 * n) << bar.u, bar.v).finished();
-  Eigen::VectorXd b = Eigen::VectorXd::Random(2 * n);
+  Eigen::VectorXd b = bbfem_test::random_vector(2 * n, 1);
 };
 
 TEST(CondensedSolver, IdaSolveAndProductMatchTheDenseNewtonMatrix) {
@@ -84,7 +85,7 @@ TEST(CondensedSolver, JacobianVectorProductsMatchCentralDifferences) {
   // the Newton matrices leave out by design and the test adds back.
   DampedBar d;
   const int n = d.n;
-  const Eigen::VectorXd x = Eigen::VectorXd::Random(2 * n);
+  const Eigen::VectorXd x = bbfem_test::random_vector(2 * n, 2);
   const Eigen::MatrixXd G = damping_derivative(d.system, d.bar.u, d.bar.v);
   Eigen::VectorXd G_x = Eigen::VectorXd::Zero(2 * n);
   G_x.tail(n) = G * x.head(n);
@@ -92,7 +93,7 @@ TEST(CondensedSolver, JacobianVectorProductsMatchCentralDifferences) {
 
   IdaIntegrator ida(d.system, IdaOptions{});
   const double cj = 37.5;
-  const Eigen::VectorXd yp = Eigen::VectorXd::Random(2 * n) * 3;
+  const Eigen::VectorXd yp = bbfem_test::random_vector(2 * n, 3) * 3;
   const Eigen::VectorXd fd_ida =
       (ida.residual(0, d.y + h * x, yp + cj * h * x) - ida.residual(0, d.y - h * x, yp - cj * h * x)) / (2 * h);
   const double ida_error = relative(ida.newton_multiply(d.y, cj, x) + G_x, fd_ida);

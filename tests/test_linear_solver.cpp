@@ -4,6 +4,7 @@
 // values, its LU fallback for an indefinite matrix (counted, and Cholesky
 // again at the next factorization) and its LU route for unsymmetric ones;
 // and CSC products (the scatter A x, the gather A^T x) against dense ones.
+#include "test_support.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
@@ -67,7 +68,7 @@ Eigen::VectorXd solved(LinearSolver& solver, const Eigen::VectorXd& b) {
 TEST(LinearSolver, CholmodAndKluMatchADenseSolve) {
   ClampedBox box(2);
   const CscMatrix A = box.effective(1e-2);
-  const Eigen::VectorXd b = Eigen::VectorXd::Random(A.n);
+  const Eigen::VectorXd b = bbfem_test::random_vector(A.n, 1);
   const Eigen::VectorXd dense = A.to_dense().ldlt().solve(b);
   auto cholmod = make_cholmod_solver();
   auto klu = make_klu_solver();
@@ -96,7 +97,7 @@ TEST(LinearSolver, CholmodRefactorsWithNewValuesAsKluDoes) {
   const CscMatrix A0 = box.effective(1e-3);
   cholmod->analyze(A0, symmetric());
   klu->analyze(A0, symmetric());
-  const Eigen::VectorXd b = Eigen::VectorXd::Random(A0.n);
+  const Eigen::VectorXd b = bbfem_test::random_vector(A0.n, 2);
   for (double h : {1e-3, 1e-2, 3e-4}) {
     SCOPED_TRACE(h);
     const CscMatrix A = box.effective(h);
@@ -131,7 +132,7 @@ TEST(LinearSolver, CholmodFallsBackToLuForAnIndefiniteMatrixAndReturns) {
   CscMatrix indefinite;
   box.system.effective_matrix(1, 0, -c, K, indefinite);
   const CscMatrix spd = box.effective(1e-2);
-  const Eigen::VectorXd b = Eigen::VectorXd::Random(K.n);
+  const Eigen::VectorXd b = bbfem_test::random_vector(K.n, 3);
 
   auto cholmod = make_cholmod_solver();
   cholmod->analyze(spd, symmetric());
@@ -164,7 +165,7 @@ TEST(LinearSolver, CholmodSendsAnUnsymmetricMatrixToLu) {
   for (int col = 0; col < A.n; ++col)
     for (int k = A.col_start[col]; k < A.col_start[col + 1]; ++k)
       if (A.row_index[k] > col) A.values[k] *= 1.3;
-  const Eigen::VectorXd b = Eigen::VectorXd::Random(A.n);
+  const Eigen::VectorXd b = bbfem_test::random_vector(A.n, 4);
   auto cholmod = make_cholmod_solver();
   cholmod->analyze(A, MatrixProperties{});
   cholmod->factor(A);
@@ -182,7 +183,7 @@ TEST(CscMatrix, ProductsMatchTheDenseOnes) {
     for (int k = A.col_start[col]; k < A.col_start[col + 1]; ++k)
       if (A.row_index[k] > col) A.values[k] *= 1.3;
   const Eigen::MatrixXd dense = A.to_dense();
-  const Eigen::VectorXd x = Eigen::VectorXd::Random(A.n);
+  const Eigen::VectorXd x = bbfem_test::random_vector(A.n, 5);
   Eigen::VectorXd y, yt;
   A.multiply(x, y);
   A.multiply_transposed(x, yt);

@@ -1,6 +1,7 @@
 // The assembled corotational system: no ghost forces under rigid motion,
 // tangents against finite differences of the global force, and the
 // effective matrix of the integrators.
+#include "test_support.hpp"
 #include "model_fixtures.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/util/error.hpp>
@@ -48,12 +49,11 @@ TEST_P(RigidMotion, CorotationalHasNoGhostForcesLinearDoes) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_free());
   MechanicalSystem corot(with_material(m, MaterialSpec::Model::corotational), options(), zero);
   MechanicalSystem linear(m, options(), zero);
-  std::mt19937 rng(7);
   std::vector<Eigen::Matrix3d> rotations = {
       Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()).toRotationMatrix(),
       Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix(),
       Eigen::AngleAxisd(M_PI, Vec3(1, 1, 0).normalized()).toRotationMatrix(),
-      Eigen::Quaterniond::UnitRandom().toRotationMatrix()};
+      bbfem_test::random_rotation(7)};
   // A force scale: the force of a 1 % stretch.
   Eigen::VectorXd stretch = rigid_motion(m, 1.01 * Eigen::Matrix3d::Identity(), Vec3::Zero()), f;
   corot.internal_force(stretch, f);

@@ -3,6 +3,7 @@
 // malformed corpus of tests/data/malformed, each with the one-line
 // "<file>:<line>: ..." message it must produce, and every truncation and
 // byte change of a valid file failing cleanly.
+#include "test_support.hpp"
 #include <bbfem/mesh/mesh_io.hpp>
 
 #include <bbfem/bb/bb_space.hpp>
@@ -120,13 +121,7 @@ std::vector<std::string> files_in(const fs::path& dir, const std::set<std::strin
 class TempDir {
  public:
   TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    path_ = fs::temp_directory_path() / ("bbfem_mesh_io_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
+    path_ = bbfem_test::scratch_dir("mesh_io");
   }
   ~TempDir() {
     std::error_code ignored;

@@ -5,6 +5,7 @@
 // and IDA, ARKODE and full-Newton implicit Euler agreeing on a
 // large-rotation run. The condensed linear solver has its own tests
 // (test_condensed_solver.cpp).
+#include "test_support.hpp"
 #include "sundials_fixtures.hpp"
 #include <bbfem/integrators/arkode_integrator.hpp>
 #include <bbfem/integrators/ida_integrator.hpp>
@@ -27,7 +28,7 @@ TEST(Sundials, IdaNewtonMatrixMatchesCentralDifferencesOfTheResidual) {
   IdaIntegrator ida(system, IdaOptions{});
   Eigen::VectorXd y(2 * n), yp(2 * n);
   y << bar.u, bar.v;
-  yp = Eigen::VectorXd::Random(2 * n) * 3;
+  yp = bbfem_test::random_vector(2 * n, 1) * 3;
   const double cj = 37.5;
   const long fallbacks_before = system.counters().singular_rotations;
   const Eigen::MatrixXd J = ida.newton_matrix(0, y, cj);

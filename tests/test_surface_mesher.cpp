@@ -4,6 +4,7 @@
 //
 // Compiled in every build; the tests that need the mesher skip when the
 // build has no CGAL (surface_meshing_available() is false).
+#include "test_support.hpp"
 #include <bbfem/util/error.hpp>
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/mesh/mesh_quality.hpp>
@@ -51,11 +52,7 @@ struct Surface {
 class SurfaceMesher : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("bbfem_surface_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = bbfem_test::scratch_dir("surface");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
@@ -565,7 +562,10 @@ TEST_F(SurfaceMesher, CacheReusesTheMesh) {
 // ------------------------------------------------------------ the elephant
 
 // CGAL's sample data (Debian: libcgal-demo's data.tar.gz), extracted at test
-// time into the build folder by tests/extract_cgal_data.sh.
+// time into the build folder by tests/extract_cgal_data.sh. Left there on
+// purpose: build/cgal-data is a shared read-only cache (the elephant example
+// reads it too), and the script is idempotent and safe to run concurrently;
+// no test writes its results there.
 std::string cgal_sample(const std::string& name) {
   const std::string dest = std::string(BBFEM_BIN_DIR) + "/../cgal-data";
   const std::string command =

@@ -1,4 +1,5 @@
 // VTU/PVD output and atomic file writing.
+#include "test_support.hpp"
 #include <bbfem/util/error.hpp>
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/bb/bb_space.hpp>
@@ -26,12 +27,7 @@ namespace {
 class TempDir {
  public:
   TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("bbfem_vtu_" + std::string(info->name()) + "_" + std::to_string(rd()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
+    path_ = bbfem_test::scratch_dir("vtu");
   }
   ~TempDir() {
     std::error_code ec;

@@ -1,6 +1,6 @@
 // Twisted bar: a bar twisted by 180 degrees and released.
 //
-//   build/bin/twisted_bar              # writes twisted_bar_out/ (VTU frames)
+//   build/bin/twisted_bar              # writes twisted_bar_out/ (VTU frames) in the current folder
 //   build/bin/twisted_bar 90           # a 90-degree twist instead
 //
 // A 1 x 0.1 x 0.1 bar is clamped at x = 0; its initial shape is the rest
