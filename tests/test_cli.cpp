@@ -636,3 +636,47 @@ TEST_F(Cli, UsageErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+/// The unit cube as an OFF surface (12 triangles, outward normals).
+const char* kCubeOff = R"(OFF
+8 12 0
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+0 0 1
+1 0 1
+1 1 1
+0 1 1
+3 0 2 1
+3 0 3 2
+3 4 5 6
+3 4 6 7
+3 0 1 5
+3 0 5 4
+3 1 2 6
+3 1 6 5
+3 2 3 7
+3 2 7 6
+3 3 0 4
+3 3 4 7
+)";
+
+}  // namespace
+
+// `bbfem mesh --seed N` through the program: the same seed writes the same
+// file byte for byte (the library test checks that another seed gives
+// another mesh).
+TEST_F(Cli, MeshCommandWithASeedIsByteForByteRepeatable) {
+  write("cube.off", kCubeOff);
+  const Result a = bbfem("mesh cube.off --out a.mesh --cell-size 0.3 --seed 3");
+  if (a.status != 0 && a.err.find("needs CGAL") != std::string::npos) GTEST_SKIP() << "this build has no CGAL";
+  ASSERT_EQ(a.status, 0) << a.err;
+  const Result b = bbfem("mesh cube.off --out b.mesh --cell-size 0.3 --seed 3");
+  ASSERT_EQ(b.status, 0) << b.err;
+  const std::string first = slurp(dir_ / "a.mesh"), second = slurp(dir_ / "b.mesh");
+  EXPECT_GT(first.size(), 100u);
+  EXPECT_EQ(first, second);
+}
