@@ -20,13 +20,32 @@ if(TARGET bbfem_cli AND TARGET test_cli)
   add_dependencies(test_cli bbfem_cli)
 endif()
 
-# The fuzz targets, built with clang and the sanitizers, replay their corpora.
+# The fuzz targets, built with clang and the sanitizers, replay their
+# corpora. They are a nested clang project (libFuzzer needs clang, the rest of
+# the build may use g++), configured and built as a step of the build, so the
+# test only runs them.
 find_program(BBFEM_CLANGXX clang++)
-if(BBFEM_CLANGXX)
+find_program(BBFEM_CLANG clang)
+if(BBFEM_CLANGXX AND BBFEM_CLANG)
+  include(ExternalProject)
+  set(BBFEM_FUZZ_TARGETS fuzz_medit fuzz_gmsh fuzz_tetgen fuzz_vtu)
+  set(BBFEM_FUZZ_BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR>)
+  foreach(target ${BBFEM_FUZZ_TARGETS})
+    list(APPEND BBFEM_FUZZ_BUILD_COMMAND --target ${target})
+  endforeach()
+  ExternalProject_Add(bbfem_fuzz_targets
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${PROJECT_BINARY_DIR}/fuzz-replay
+    CMAKE_ARGS -DCMAKE_C_COMPILER=${BBFEM_CLANG} -DCMAKE_CXX_COMPILER=${BBFEM_CLANGXX}
+      -DCMAKE_BUILD_TYPE=Release -DBBFEM_BUILD_FUZZERS=ON -DBBFEM_WITH_CGAL=OFF -DBBFEM_BUILD_TESTS=OFF
+      -DBBFEM_BUILD_EXAMPLES=OFF -DBBFEM_BUILD_BENCHMARKS=OFF
+    BUILD_COMMAND ${BBFEM_FUZZ_BUILD_COMMAND}
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON)  # the nested build tracks the sources itself
   add_test(NAME fuzz_corpus_replay
-    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/replay_corpus.sh ${PROJECT_BINARY_DIR}/fuzz-replay)
+    COMMAND bash ${PROJECT_SOURCE_DIR}/fuzz/replay_corpus.sh ${PROJECT_BINARY_DIR}/fuzz-replay --run-only)
 else()
-  message(WARNING "clang++ not found: the sanitized fuzz-corpus replay test is not registered")
+  message(WARNING "clang/clang++ not found: the sanitized fuzz-corpus replay test is not registered")
 endif()
 
 # The installed package, used from separate projects (tests/package/).
