@@ -292,10 +292,7 @@ Eigen::VectorXd ArkodeIntegrator::newton_multiply(const Eigen::VectorXd& y, doub
   SUNMatrix A = nullptr;
   SUNLinearSolver S = nullptr;
   m.set_up_newton(y, gamma, &A, &S);
-  Vector xv = make_vector(x.size(), m.context.get()), out = make_vector(x.size(), m.context.get());
-  view(xv.get()) = x;
-  check(SUNMatMatvec(A, xv.get(), out.get()), "SUNMatMatvec");
-  return view(out.get());
+  return m.multiply_with(A, x);
 }
 
 Eigen::VectorXd ArkodeIntegrator::newton_solve(const Eigen::VectorXd& y, double gamma, const Eigen::VectorXd& b) {
@@ -305,13 +302,7 @@ Eigen::VectorXd ArkodeIntegrator::newton_solve(const Eigen::VectorXd& y, double 
   SUNMatrix A = nullptr;
   SUNLinearSolver S = nullptr;
   m.set_up_newton(y, gamma, &A, &S);
-  check(SUNLinSolInitialize(S), "SUNLinSolInitialize");
-  check(SUNLinSolSetup(S, A), "SUNLinSolSetup");
-  Vector bv = make_vector(b.size(), m.context.get()), xv = make_vector(b.size(), m.context.get());
-  view(bv.get()) = b;
-  check(SUNLinSolSolve(S, A, xv.get(), bv.get(), 0.0), "SUNLinSolSolve");
-  m.guard.rethrow_if_any();
-  return view(xv.get());
+  return m.solve_with(S, A, b);
 }
 
 }  // namespace bbfem

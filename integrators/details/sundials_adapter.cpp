@@ -180,4 +180,21 @@ void Adapter::step_to(State& state, double t_out) {
   last_ = state;
 }
 
+Eigen::VectorXd Adapter::multiply_with(SUNMatrix A, const Eigen::VectorXd& x) {
+  Vector xv = make_vector(x.size(), context.get()), out = make_vector(x.size(), context.get());
+  view(xv.get()) = x;
+  check(SUNMatMatvec(A, xv.get(), out.get()), "SUNMatMatvec");
+  return view(out.get());
+}
+
+Eigen::VectorXd Adapter::solve_with(SUNLinearSolver S, SUNMatrix A, const Eigen::VectorXd& b) {
+  check(SUNLinSolInitialize(S), "SUNLinSolInitialize");
+  check(SUNLinSolSetup(S, A), "SUNLinSolSetup");
+  Vector bv = make_vector(b.size(), context.get()), xv = make_vector(b.size(), context.get());
+  view(bv.get()) = b;
+  check(SUNLinSolSolve(S, A, xv.get(), bv.get(), 0.0), "SUNLinSolSolve");
+  guard.rethrow_if_any();
+  return view(xv.get());
+}
+
 }  // namespace bbfem::sundials

@@ -47,6 +47,10 @@ class Adapter {
 
   MechanicalSystem& system;
   const int n;
+  /// Test diagnostics: A x, and the solution of A x = b by S set up on A.
+  Eigen::VectorXd multiply_with(SUNMatrix A, const Eigen::VectorXd& x);
+  Eigen::VectorXd solve_with(SUNLinearSolver S, SUNMatrix A, const Eigen::VectorXd& b);
+
   CallbackGuard guard;
   ErrorMessage message;
   Context context;
