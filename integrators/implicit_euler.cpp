@@ -11,13 +11,15 @@ namespace bbfem {
 /// One step's g(w) = 0, w = v+, for the shared Newton solver.
 class ImplicitEuler::StepProblem final : public NewtonProblem {
  public:
-  StepProblem(MechanicalSystem& system, LinearSolver& solver, ImplicitEulerStats& stats, double h)
-      : system_(system), solver_(solver), stats_(stats), h_(h) {}
+  StepProblem(MechanicalSystem& system, LinearSolver& solver, ImplicitEulerStats& stats)
+      : system_(system), solver_(solver), stats_(stats) {}
 
-  /// The step starts at (u, v).
-  void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+  /// The step of size h starts at (u, v).
+  void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double h) {
     u_ = &u;
     v_ = &v;
+    if (h != h_) factored_ = false;  // a linear material's matrix depends on h
+    h_ = h;
   }
 
   void residual(const Eigen::VectorXd& w, Eigen::VectorXd& g) override {
@@ -80,7 +82,7 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
   MechanicalSystem& system_;
   LinearSolver& solver_;
   ImplicitEulerStats& stats_;
-  double h_;
+  double h_ = 0;
   const Eigen::VectorXd* u_ = nullptr;
   const Eigen::VectorXd* v_ = nullptr;
   Eigen::VectorXd u_new_, f_, work_;
@@ -90,19 +92,27 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
 
 ImplicitEuler::ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOptions& options,
                              std::unique_ptr<LinearSolver> solver)
-    : system_(system), options_(options), solver_(solver ? std::move(solver) : make_klu_solver()) {
-  if (!(options.dt > 0)) throw InputError("implicit Euler: dt must be > 0");
+    : FixedStepIntegrator("implicit Euler", options.dt, options.control),
+      system_(system),
+      options_(options),
+      solver_(solver ? std::move(solver) : make_klu_solver()) {
   if (!(options.tol > 0)) throw InputError("implicit Euler: tol must be > 0");
   if (options.max_iterations < 1) throw InputError("implicit Euler: max_iterations must be >= 1");
   MatrixProperties properties;
   properties.symmetric = system.symmetric_tangent();
   solver_->analyze(system.model().pattern, properties);
-  problem_ = std::make_unique<StepProblem>(system_, *solver_, stats_, options.dt);
+  problem_ = std::make_unique<StepProblem>(system_, *solver_, stats_);
 }
 
 ImplicitEuler::~ImplicitEuler() = default;
 
-void ImplicitEuler::step(Eigen::VectorXd& u, Eigen::VectorXd& v) {
+void ImplicitEuler::start(const State& state) {
+  if (state.u.size() != system_.size())
+    throw InputError("implicit Euler: the state has " + std::to_string(state.u.size()) + " entries, the system " +
+                     std::to_string(system_.size()));
+}
+
+void ImplicitEuler::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) {
   // Newton on g(w) for w = v+, from w = 0 (u+ = u): its first iteration is
   // the linearized scheme, where that variant stops.
   NewtonOptions newton;
@@ -110,64 +120,37 @@ void ImplicitEuler::step(Eigen::VectorXd& u, Eigen::VectorXd& v) {
   newton.max_iterations = options_.max_iterations;
   newton.single_iteration = !options_.full_newton;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
-  problem_->begin(u, v);
+  problem_->begin(u, v, h);
   NewtonResult result;
   try {
     result = solve_newton(*problem_, w, newton);
-  } catch (const Error& e) {
-    if (dynamic_cast<const InputError*>(&e)) throw;
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error&) {
     ++stats_.convergence_failures;
     stats_.newton_iterations += newton.max_iterations;
-    throw IntegrationError(std::string("implicit Euler: ") + e.what(), last_.t, summary());
+    throw;
   }
   stats_.newton_iterations += result.iterations;
   stats_.last_residuals = std::move(result.residuals);
-  const Eigen::VectorXd u_new = u + options_.dt * w;
-  if (!u_new.allFinite() || !w.allFinite())
-    throw IntegrationError("implicit Euler: the state is not finite", last_.t, summary());
+  const Eigen::VectorXd u_new = u + h * w;
+  if (!u_new.allFinite() || !w.allFinite()) throw StateError("the state is not finite");
   u = u_new;
   v = w;
   ++stats_.steps;
   stats_.iterations_per_step.push_back(result.iterations);
-  if (system_.has_damping()) dissipated_ += options_.dt * system_.dissipation_power(u, v);
+  if (system_.has_damping()) dissipated_ += h * system_.dissipation_power(u, v);
 }
 
-void ImplicitEuler::step_to(State& state, double t_out) {
-  const bool continues = started_ && state.t == last_.t && state.u.size() == last_.u.size() &&
-                         state.u == last_.u && state.v == last_.v;
-  if (!continues) {
-    if (started_) ++restarts_;
-    started_ = true;
-    t_start_ = state.t;
-    steps_since_start_ = 0;
-  }
-  if (state.u.size() != system_.size() || state.v.size() != system_.size())
-    throw InputError("implicit Euler: the state has " + std::to_string(state.u.size()) + " / " +
-                     std::to_string(state.v.size()) + " entries, the system " + std::to_string(system_.size()));
-  const double h = options_.dt;
-  while (t_start_ + steps_since_start_ * h < t_out - 1e-3 * h) {
-    last_.t = t_start_ + steps_since_start_ * h;  // for messages if the step fails
-    step(state.u, state.v);
-    ++steps_since_start_;
-    state.t = t_start_ + steps_since_start_ * h;
-  }
-  last_ = state;
-}
-
-IntegratorSummary ImplicitEuler::summary() const {
-  IntegratorSummary s;
-  s.steps = stats_.steps;
+void ImplicitEuler::method_summary(IntegratorSummary& s) const {
   s.newton_iterations = stats_.newton_iterations;
   s.jacobian_evaluations = stats_.linear_setups;
   s.linear_setups = stats_.linear_setups;
   s.linear_iterations = solver_->stats().iterations;
   s.convergence_failures = stats_.convergence_failures;
-  s.restarts = restarts_;
-  s.last_step = options_.dt;
   s.last_order = 1;
   s.seconds_factorization = stats_.seconds_factorization;
   s.seconds_solve = stats_.seconds_solve;
-  return s;
 }
 
 }  // namespace bbfem

@@ -11,11 +11,7 @@
 // refreshing the rotations, force and tangent at every iteration, until
 // ||g|| <= tol ||g_0||, with a backtracking line search on ||g||.
 //
-// Time: step_to takes fixed steps of size dt from the state's time; an
-// output time that is not a multiple of dt is reached by the first step
-// that passes it (within a thousandth of a step), so the step sequence
-// never depends on the output times. Steps are counted from the time of
-// the latest (re)start, so no round-off accumulates in t.
+// Time, step cutting and the step budget: see fixed_step.hpp.
 //
 // Dissipation: the scheme's discrete energy balance charges the physical
 // damping h v+ . D(u+) v+ per step (the right-endpoint rule the scheme
@@ -24,7 +20,7 @@
 #pragma once
 
 #include <bbfem/fem/mechanical_system.hpp>
-#include <bbfem/integrators/time_integrator.hpp>
+#include <bbfem/integrators/fixed_step.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/linalg/newton.hpp>
 
@@ -40,6 +36,7 @@ struct ImplicitEulerOptions {
   bool full_newton = false;    // false: the linearized one-solve scheme
   double tol = 1e-8;           // relative reduction of the Newton residual (full)
   int max_iterations = 20;     // Newton iterations per step (full)
+  StepControl control;         // step cutting and the step budget
 };
 
 struct ImplicitEulerStats {
@@ -54,7 +51,7 @@ struct ImplicitEulerStats {
   double seconds_factorization = 0, seconds_solve = 0;
 };
 
-class ImplicitEuler final : public TimeIntegrator {
+class ImplicitEuler final : public FixedStepIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused);
   /// `solver` (nullptr: KLU) is owned and analyses the model's pattern
@@ -66,14 +63,7 @@ class ImplicitEuler final : public TimeIntegrator {
   ~ImplicitEuler() override;
 
   std::string method() const override { return "implicit-euler"; }
-  void step_to(State& state, double t_out) override;
   double dissipated() const override { return dissipated_; }
-  IntegratorSummary summary() const override;
-
-  /// Advances (u, v) by one step of size options.dt (time is the caller's).
-  /// Throws IntegrationError when full Newton does not converge or the
-  /// state stops being finite.
-  void step(Eigen::VectorXd& u, Eigen::VectorXd& v);
 
   const ImplicitEulerStats& stats() const { return stats_; }
   const ImplicitEulerOptions& options() const { return options_; }
@@ -81,6 +71,9 @@ class ImplicitEuler final : public TimeIntegrator {
 
  private:
   class StepProblem;
+  void attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) override;
+  void start(const State& state) override;
+  void method_summary(IntegratorSummary& summary) const override;
 
   MechanicalSystem& system_;
   ImplicitEulerOptions options_;
@@ -88,13 +81,6 @@ class ImplicitEuler final : public TimeIntegrator {
   std::unique_ptr<StepProblem> problem_;
   ImplicitEulerStats stats_;
   double dissipated_ = 0;
-  // Where step_to's clock stands: the last state it returned, and the time
-  // and step count since the latest (re)start.
-  State last_;
-  double t_start_ = 0;
-  long steps_since_start_ = 0;
-  long restarts_ = 0;
-  bool started_ = false;
 };
 
 }  // namespace bbfem

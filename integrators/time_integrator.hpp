@@ -46,6 +46,7 @@ struct IntegratorSummary {
   long error_test_failures = 0;
   long convergence_failures = 0;
   long restarts = 0;              // step_to calls that started afresh from a new state
+  long step_cuts = 0;             // fixed-step schemes: failed steps retried as two halves
   double last_step = 0;
   int last_order = 0;
   double seconds_factorization = 0;
