@@ -119,8 +119,8 @@ TEST(StaticSolve, ThroughTheSharedNewtonSolver) {
   // (u = R^T x - X cancels positions of order 1 m), 1e-10 N here: a small
   // load's relative tolerance must stay above floor / |f|.
   double previous = 0;
-  NewtonOptions loose;
-  loose.tol = 1e-6;
+  StaticOptions loose;
+  loose.newton.tol = 1e-6;
   for (double scale : {1e-2, 1e-3}) {
     MechanicalSystem corot(shared, MechanicalOptions{}, scale * f);
     const StaticResult c = solve_static(corot, *make_klu_solver(), loose);
@@ -133,10 +133,10 @@ TEST(StaticSolve, ThroughTheSharedNewtonSolver) {
   // 200 x the load: a linear tip deflection of 0.8 L, large rotations, in
   // one load step: the energy line search keeps the full Newton steps.
   MechanicalSystem bent(shared, MechanicalOptions{}, 200 * f);
-  NewtonOptions newton;
-  newton.tol = 1e-9;
-  newton.max_iterations = 40;
-  const StaticResult big = solve_static(bent, *make_klu_solver(), newton);
+  StaticOptions one_step;
+  one_step.newton.tol = 1e-9;
+  one_step.newton.max_iterations = 40;
+  const StaticResult big = solve_static(bent, *make_klu_solver(), one_step);
   std::printf("load x 200: %d Newton iterations, relative residual %.3g\n", big.newton_iterations,
               big.relative_residual);
   EXPECT_LT(big.relative_residual, 1e-8);

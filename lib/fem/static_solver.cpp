@@ -1,24 +1,48 @@
+// Static equilibrium by load stepping and Newton (see static_solver.hpp).
+//
+// Why load steps: Newton on f(u) = f_ext from the rest shape converges
+// only where the linearization at the start is a fair guess; for a
+// cantilever bent to a tip slope of 40 degrees or more (the elastica's
+// k = P L^2 / EI >= 2) the first linear step overshoots the arc so far that
+// the line search spends most iterations pulling it back. From the
+// equilibrium at a nearby load the linearization is good and Newton
+// converges quadratically with the consistent Hessian in 4-6 iterations.
+// Why cutting rather than a fixed small increment: most scenes need no
+// increments at all, and a scene that does needs them only where the load
+// path turns hard, so a failed increment is halved where it failed (as the
+// fixed-step integrators cut a time step, integrators/fixed_step.hpp).
+//
+// Tests: test_static_solver (the linear answer to second order in the
+// load, cutting, failures naming the load factor), test_elastica
+// (large deflections against the elastica), test_cli (the same through
+// `bbfem run`).
 #include <bbfem/fem/static_solver.hpp>
 
 #include <bbfem/util/timer.hpp>
+
+#include <cmath>
+#include <sstream>
 
 namespace bbfem {
 
 namespace {
 
-/// f(u) - f_ext = 0 with the tangent as Newton matrix: either the system's
-/// K(u), or a fixed stiffness (set_fixed) whose force is K u.
+/// f(u) - load = 0 with the tangent as Newton matrix: either the system's
+/// K(u), or a fixed stiffness (use_fixed) whose force is K u. Counts the
+/// Newton solves and factorizations into the result, also for attempts
+/// that fail.
 class EquilibriumProblem final : public NewtonProblem {
  public:
-  EquilibriumProblem(LinearSolver& solver, const Eigen::VectorXd& f_ext, StaticResult& result)
-      : solver_(solver), f_ext_(f_ext), result_(result) {}
+  EquilibriumProblem(LinearSolver& solver, StaticResult& result) : solver_(solver), result_(result) {}
 
   void use_system(MechanicalSystem& system) { system_ = &system; }
   void use_fixed(const CscMatrix& K) { fixed_ = &K; }
+  void set_load(Eigen::VectorXd load) { load_ = std::move(load); }
+  const Eigen::VectorXd& load() const { return load_; }
 
   void residual(const Eigen::VectorXd& u, Eigen::VectorXd& g) override {
     force(u, g);
-    g -= f_ext_;
+    g -= load_;
   }
 
   void setup(const Eigen::VectorXd& u, Eigen::VectorXd* g) override {
@@ -27,7 +51,7 @@ class EquilibriumProblem final : public NewtonProblem {
       Timer t;
       system_->internal_force_and_tangent(u, f_, K_);
       result_.seconds_assembly += t.seconds();
-      if (g) *g = f_ - f_ext_;
+      if (g) *g = f_ - load_;
       K = &K_;
       if (system_->is_linear() && factored_) return;
     } else {
@@ -37,6 +61,7 @@ class EquilibriumProblem final : public NewtonProblem {
     Timer t;
     solver_.factor(*K);
     result_.seconds_factorization += t.seconds();
+    ++result_.linear_setups;
     factored_ = true;
   }
 
@@ -44,17 +69,18 @@ class EquilibriumProblem final : public NewtonProblem {
     Timer t;
     solver_.solve(rhs);
     result_.seconds_solve += t.seconds();
+    ++result_.newton_iterations;  // solve_newton solves once per iteration
   }
 
-  /// E(u) - f_ext.u when the force is the gradient of the system's elastic
+  /// E(u) - load.u when the force is the gradient of the system's elastic
   /// energy (every material but the paper force).
   bool merit(const Eigen::VectorXd& u, double& value) override {
     if (system_) {
       if (!system_->symmetric_tangent()) return false;
-      value = system_->elastic_energy(u) - f_ext_.dot(u);
+      value = system_->elastic_energy(u) - load_.dot(u);
     } else {
       fixed_->multiply(u, f_);
-      value = 0.5 * u.dot(f_) - f_ext_.dot(u);
+      value = 0.5 * u.dot(f_) - load_.dot(u);
     }
     return true;
   }
@@ -66,40 +92,125 @@ class EquilibriumProblem final : public NewtonProblem {
 
  private:
   LinearSolver& solver_;
-  const Eigen::VectorXd& f_ext_;
   StaticResult& result_;
   MechanicalSystem* system_ = nullptr;
   const CscMatrix* fixed_ = nullptr;
+  Eigen::VectorXd load_;
   Eigen::VectorXd f_;
   CscMatrix K_;
   bool factored_ = false;
 };
 
-void finish(EquilibriumProblem& problem, const Eigen::VectorXd& f_ext, const NewtonResult& newton,
-            StaticResult& r) {
-  r.newton_iterations = newton.iterations;
+/// The residual of the result's u under the current load into the result.
+void finish(EquilibriumProblem& problem, StaticResult& r) {
   Eigen::VectorXd g;
   problem.residual(r.u, g);
   r.residual_norm = g.norm();
-  const double fn = f_ext.norm();
+  const double fn = problem.load().norm();
   r.relative_residual = fn > 0 ? r.residual_norm / fn : r.residual_norm;
 }
 
+/// The recursive increments of a nonlinear solve (see the header).
+class LoadStepper {
+ public:
+  LoadStepper(EquilibriumProblem& problem, const Eigen::VectorXd& f_ext, const StaticOptions& options,
+              StaticResult& result)
+      : problem_(problem), f_ext_(f_ext), options_(options), r_(result) {}
+
+  /// From the equilibrium at load factor a (in r_.u) to b, cut as needed.
+  void advance(double a, double b, int depth) {
+    const Eigen::VectorXd u0 = r_.u;
+    problem_.set_load(b * f_ext_);
+    // The tolerance is relative to the full load, ||f(u) - b f_ext|| <= tol
+    // ||f_ext||, in every increment, not to the increment's first residual:
+    // a small increment must not ask for a residual below the force's
+    // round-off floor, and the intermediate equilibria need no more
+    // accuracy than the final one.
+    NewtonOptions newton_options = options_.newton;
+    problem_.residual(r_.u, g_);
+    const double g0 = g_.norm(), load = f_ext_.norm();
+    if (g0 > 0 && std::isfinite(g0) && load > 0) newton_options.tol = options_.newton.tol * load / g0;
+    NewtonResult newton;
+    try {
+      newton = solve_newton(problem_, r_.u, newton_options);
+    } catch (const SolverError& e) {
+      fail(a, b, depth, u0, e);
+      return;
+    } catch (const StateError& e) {
+      fail(a, b, depth, u0, e);
+      return;
+    }
+    LoadStep step;
+    step.load_factor = b;
+    step.newton_iterations = newton.iterations;
+    step.residual_norm = newton.residuals.back();
+    r_.load_factor = b;
+    ++r_.load_steps;
+    r_.steps.push_back(step);
+    if (options_.observer) options_.observer(step, r_.u);
+  }
+
+ private:
+  void fail(double a, double b, int depth, const Eigen::VectorXd& u0, const Error& cause) {
+    r_.u = u0;
+    if (depth >= options_.max_cuts) {
+      problem_.set_load(a * f_ext_);
+      finish(problem_, r_);
+      std::ostringstream s;
+      s << "static: reached load factor " << a << " of 1: the load increment from " << a << " to " << b
+        << " failed at the smallest increment 1/(" << options_.load_steps << " x 2^" << depth
+        << ") (load_steps " << options_.load_steps << ", max_cuts " << options_.max_cuts << ") after "
+        << r_.load_steps << " load steps, " << r_.load_step_cuts << " cuts and " << r_.newton_iterations
+        << " Newton iterations: " << cause.what();
+      throw StaticSolveError(s.str(), r_);
+    }
+    ++r_.load_step_cuts;
+    const double mid = 0.5 * (a + b);
+    advance(a, mid, depth + 1);
+    advance(mid, b, depth + 1);
+  }
+
+  EquilibriumProblem& problem_;
+  const Eigen::VectorXd& f_ext_;
+  const StaticOptions& options_;
+  StaticResult& r_;
+  Eigen::VectorXd g_;
+};
+
 }  // namespace
 
-StaticResult solve_static(MechanicalSystem& system, LinearSolver& solver, const NewtonOptions& newton,
+StaticResult solve_static(MechanicalSystem& system, LinearSolver& solver, const StaticOptions& options,
                           Eigen::VectorXd u) {
+  if (options.load_steps < 1) throw InputError("solve_static: load_steps must be >= 1");
+  if (options.max_cuts < 0 || options.max_cuts > 30) throw InputError("solve_static: max_cuts must be in [0, 30]");
   StaticResult r;
   r.u = u.size() ? std::move(u) : Eigen::VectorXd::Zero(system.size());
+  if (r.u.size() != system.size())
+    throw InputError("solve_static: the initial guess has " + std::to_string(r.u.size()) + " entries, not " +
+                     std::to_string(system.size()));
   MatrixProperties properties;
   properties.symmetric = system.symmetric_tangent();
   solver.analyze(system.model().pattern, properties);
-  EquilibriumProblem problem(solver, system.external_force(), r);
+  EquilibriumProblem problem(solver, r);
   problem.use_system(system);
-  NewtonOptions options = newton;
-  options.single_iteration = options.single_iteration || system.is_linear();  // K u = f in one solve
-  const NewtonResult result = solve_newton(problem, r.u, options);
-  finish(problem, system.external_force(), result, r);
+  const Eigen::VectorXd& f_ext = system.external_force();
+  if (system.is_linear()) {
+    // K u = f in one solve: load steps would change nothing but the cost.
+    NewtonOptions newton = options.newton;
+    newton.single_iteration = true;
+    problem.set_load(f_ext);
+    const NewtonResult result = solve_newton(problem, r.u, newton);
+    r.load_factor = 1;
+    r.load_steps = 1;
+    finish(problem, r);
+    r.steps.push_back({1.0, result.iterations, r.residual_norm});
+    if (options.observer) options.observer(r.steps.back(), r.u);
+    return r;
+  }
+  LoadStepper stepper(problem, f_ext, options, r);
+  const int n = options.load_steps;
+  for (int k = 0; k < n; ++k) stepper.advance(double(k) / n, double(k + 1) / n, 0);
+  finish(problem, r);
   return r;
 }
 
@@ -112,14 +223,18 @@ StaticResult solve_linear_static(const Model& model, const Eigen::VectorXd& f, L
   MatrixProperties properties;
   properties.symmetric = true;
   solver.analyze(K, properties);
-  EquilibriumProblem problem(solver, f, r);
+  EquilibriumProblem problem(solver, r);
   problem.use_fixed(K);
+  problem.set_load(f);
   r.u = Eigen::VectorXd::Zero(model.num_free());
   // One Newton iteration from u = 0 is the solve K u = f.
   NewtonOptions newton;
   newton.single_iteration = true;
   const NewtonResult result = solve_newton(problem, r.u, newton);
-  finish(problem, f, result, r);
+  r.load_factor = 1;
+  r.load_steps = 1;
+  finish(problem, r);
+  r.steps.push_back({1.0, result.iterations, r.residual_norm});
   return r;
 }
 
