@@ -106,7 +106,8 @@ TEST(Scene, AbsentKeysKeepTheDefaults) {
   EXPECT_EQ(s.integrator.dt, 1e-3);
   EXPECT_EQ(s.integrator.newton, IntegratorSpec::Newton::linearized);
   EXPECT_EQ(s.integrator.tol, 1e-8);
-  EXPECT_EQ(s.integrator.max_newton_iterations, 20);
+  EXPECT_EQ(s.integrator.max_newton_iterations, 50);  // static's (README)
+  EXPECT_EQ(s.integrator.load_steps, 1);  // README
   EXPECT_EQ(s.integrator.rtol, 1e-6);
   EXPECT_EQ(s.integrator.atol, 1e-9);  // README
   EXPECT_EQ(s.integrator.max_order, 2);  // README
@@ -166,6 +167,25 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(i.integrator.method, IntegratorSpec::Method::ida);
   EXPECT_EQ(i.integrator.atol, 1e-12);
   EXPECT_EQ(i.integrator.max_order, 5);
+}
+
+TEST(Scene, StaticLoadStepsAndMethodDefaults) {
+  const Scene s = parse_scene(with(R"("material": {"model": "corotational"},
+      "integrator": {"method": "static", "load_steps": 8, "tol": 1e-9, "tangent": "projected"})"), "a.json", "");
+  EXPECT_EQ(s.integrator.load_steps, 8);
+  EXPECT_EQ(s.integrator.tol, 1e-9);
+  EXPECT_EQ(s.integrator.max_newton_iterations, 50);  // static's default
+  EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::projected);
+  // The static default does not leak into implicit Euler, given or not.
+  EXPECT_EQ(parse_scene(with(R"("integrator": {"method": "implicit-euler"})"), "a.json", "")
+                .integrator.max_newton_iterations,
+            20);
+  EXPECT_EQ(parse_scene(with(R"("integrator": {"method": "static"})"), "a.json", "", {"integrator.method=implicit-euler"})
+                .integrator.max_newton_iterations,
+            20);
+  EXPECT_EQ(parse_scene(with(R"("integrator": {"method": "static", "max_newton_iterations": 7})"), "a.json", "")
+                .integrator.max_newton_iterations,
+            7);
 }
 
 TEST(Scene, LinearSolverOfEveryMethod) {
@@ -467,6 +487,22 @@ const Malformed kMalformed[] = {
     {"integrator_tol", integrator("static", R"("tol": 0)"), "integrator.tol: must be > 0, got 0"},
     {"integrator_iterations", integrator("static", R"("max_newton_iterations": 0)"),
      "integrator.max_newton_iterations: must be an integer >= 1, got 0"},
+    {"integrator_load_steps_with_ida", integrator("ida", R"("load_steps": 4)"),
+     "integrator.load_steps: does not apply to method 'ida'"},
+    {"integrator_load_steps_with_euler", integrator("implicit-euler", R"("load_steps": 4)"),
+     "integrator.load_steps: does not apply to method 'implicit-euler'"},
+    {"integrator_load_steps_with_arkode", integrator("arkode", R"("load_steps": 4)"),
+     "integrator.load_steps: does not apply to method 'arkode'"},
+    {"integrator_load_steps_float", integrator("static", R"("load_steps": 2.5)"),
+     "integrator.load_steps: expected an integer, got number 2.5"},
+    {"integrator_load_steps_whole_float", integrator("static", R"("load_steps": 2.0)"),
+     "integrator.load_steps: expected an integer, got number 2.0"},
+    {"integrator_load_steps_string", integrator("static", R"("load_steps": "10")"),
+     "integrator.load_steps: expected an integer, got string \"10\""},
+    {"integrator_load_steps_zero", integrator("static", R"("load_steps": 0)"),
+     "integrator.load_steps: must be an integer >= 1, got 0"},
+    {"integrator_load_steps_negative", integrator("static", R"("load_steps": -3)"),
+     "integrator.load_steps: must be an integer >= 1, got -3"},
     {"integrator_rtol", integrator("ida", R"("rtol": -1e-6)"), "integrator.rtol: must be > 0, got -1e-06"},
     {"integrator_atol", integrator("arkode", R"("atol": 0)"), "integrator.atol: must be > 0, got 0"},
     {"integrator_max_order", integrator("ida", R"("max_order": 6)"),
@@ -514,8 +550,7 @@ TEST(Scene, CheckSupportedNamesWhatIsMissing) {
   EXPECT_EQ(support_error(with(R"("integrator": {"method": "implicit-euler"}, "material": {"model": "corotational"},
                                  "damping": {"mass": 0.1}, "initial": {"scale": [1, 1, -1]})")),
             "");
-  EXPECT_EQ(support_error(with(R"("material": {"model": "corotational"})")),
-            "a.json: material.model: a static solve with 'corotational' is not supported yet");
+  EXPECT_EQ(support_error(with(R"("material": {"model": "corotational"})")), "");  // load stepping and Newton
   // What only a dynamic run uses is refused by a static one, naming the key.
   EXPECT_EQ(support_error(with(R"("damping": {"mass": 0.1})")), "a.json: damping.mass: does not apply to method 'static'");
   EXPECT_EQ(support_error(with(R"("damping": {"stiffness": 0.1})")),

@@ -52,6 +52,14 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
   throw InputError("integrator.method: 'static' is not a time integrator");
 }
 
+StaticOptions static_options(const IntegratorSpec& spec) {
+  StaticOptions o;
+  o.load_steps = spec.load_steps;
+  o.newton.tol = spec.tol;
+  o.newton.max_iterations = spec.max_newton_iterations;
+  return o;
+}
+
 std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec) {
   switch (spec.linear_solver) {
     case IntegratorSpec::LinearSolver::klu: return make_klu_solver();

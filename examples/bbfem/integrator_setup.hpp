@@ -5,6 +5,7 @@
 #pragma once
 
 #include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/fem/static_solver.hpp>
 #include <bbfem/integrators/make_integrator.hpp>
 #include <bbfem/scene/scene.hpp>
 
@@ -21,6 +22,10 @@ MechanicalOptions mechanical_options(const Scene& scene);
 /// The options of integrator.method (implicit-euler, ida or arkode) for the
 /// integrator block `spec`.
 IntegratorOptions integrator_options(const IntegratorSpec& spec);
+
+/// The load stepping and Newton options of a static solve (load_steps,
+/// tol, max_newton_iterations).
+StaticOptions static_options(const IntegratorSpec& spec);
 
 /// The solver of the n x n effective matrix (or the stiffness, for static)
 /// that integrator.linear_solver names: KLU or CHOLMOD; nullptr for full2n

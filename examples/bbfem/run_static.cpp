@@ -1,56 +1,158 @@
 #include "run_static.hpp"
 
+#include <bbfem/fem/probe.hpp>
+#include <bbfem/fem/static_solver.hpp>
+#include <bbfem/io/atomic_file.hpp>
+#include <bbfem/util/timer.hpp>
 #include "integrator_setup.hpp"
 #include "outputs.hpp"
-#include <bbfem/fem/static_solver.hpp>
 #include "stats.hpp"
-#include <bbfem/util/timer.hpp>
 
+#include <cstdio>
 #include <iostream>
+#include <memory>
+#include <stdexcept>
 
 namespace bbfem::cli {
 
+namespace {
+
+/// load_steps.csv of a nonlinear solve, one row per accepted load
+/// increment: load_factor,newton_iterations,residual_norm and the
+/// displacement of every probe (<name>_ux,<name>_uy,<name>_uz).
+class LoadPath {
+ public:
+  explicit LoadPath(const Problem& p) : problem_(p) {
+    rows_ = "load_factor,newton_iterations,residual_norm";
+    for (const ProbeSpec& probe : p.scene.probes) rows_ += "," + probe.name + "_ux," + probe.name + "_uy," + probe.name + "_uz";
+    rows_ += "\n";
+  }
+  void add(const LoadStep& step, const Eigen::VectorXd& u_free) {
+    const Model& model = *problem_.model;
+    char cell[96];
+    std::snprintf(cell, sizeof cell, "%.17g,%d,%.17g", step.load_factor, step.newton_iterations,
+                  step.residual_norm);
+    rows_ += cell;
+    const Eigen::VectorXd u = expand_from_free(model, u_free);
+    for (const ProbeLocation& at : problem_.probes) {
+      const Eigen::Vector3d d = evaluate_field(model, at, u);
+      std::snprintf(cell, sizeof cell, ",%.17g,%.17g,%.17g", d.x(), d.y(), d.z());
+      rows_ += cell;
+    }
+    rows_ += "\n";
+  }
+  void write(const std::string& out_dir) const { write_file_atomically(out_dir + "/load_steps.csv", rows_); }
+
+ private:
+  const Problem& problem_;
+  std::string rows_;
+};
+
+const char* tangent_name(IntegratorSpec::Tangent t) {
+  switch (t) {
+    case IntegratorSpec::Tangent::warped: return "warped";
+    case IntegratorSpec::Tangent::exact: return "exact";
+    case IntegratorSpec::Tangent::projected: return "projected";
+  }
+  return "?";
+}
+
+}  // namespace
+
 void run_static(const Problem& problem, const std::string& out_dir) {
   Timer total;
+  const Scene& scene = problem.scene;
   const Model& model = *problem.model;
   const Eigen::VectorXd f = external_load(problem);
-  const std::unique_ptr<LinearSolver> solver = linear_solver(problem.scene.integrator);
-  const StaticResult r = solve_linear_static(model, f, *solver);
+  const std::unique_ptr<LinearSolver> solver = linear_solver(scene.integrator);
+  const bool linear = scene.material.model == MaterialSpec::Model::linear;
+  const StaticOptions options = static_options(scene.integrator);
+
+  StaticResult r;
+  std::string failure;
+  std::unique_ptr<MechanicalSystem> system;
+  LoadPath path(problem);
+  if (linear) {
+    r = solve_linear_static(model, f, *solver);
+  } else {
+    system = std::make_unique<MechanicalSystem>(problem.model, mechanical_options(scene), f);
+    StaticOptions stepped = options;
+    stepped.observer = [&path](const LoadStep& step, const Eigen::VectorXd& u) { path.add(step, u); };
+    try {
+      r = solve_static(*system, *solver, stepped);
+    } catch (const StaticSolveError& e) {
+      r = e.result();  // the equilibrium reached: written like a finished one
+      failure = e.what();
+    }
+  }
 
   OutputFolder out(out_dir, problem);
   const Eigen::VectorXd u = expand_from_free(model, r.u);
+  const double lambda = r.load_factor;
   EnergyRow energy;
-  // Elastic energy 1/2 u.K u = 1/2 u.f at equilibrium; the potential of
-  // gravity is -f_g.u (work of the body force, relative to the rest shape),
-  // the work of the face loads f_l.u.
-  energy.elastic = 0.5 * r.u.dot(f);
-  if (problem.gravity_force.size()) energy.gravity = 0.0 - problem.gravity_force.dot(u);
-  if (problem.traction_force.size()) energy.external_work = problem.traction_force.dot(u);
+  // Elastic energy (1/2 u.K u = 1/2 u.f at a linear equilibrium); the
+  // potential of gravity is -lambda f_g.u (relative to the rest shape), the
+  // work of the face loads lambda f_l.u.
+  energy.elastic = linear ? 0.5 * r.u.dot(f) : system->elastic_energy(r.u);
+  if (problem.gravity_force.size()) energy.gravity = 0.0 - lambda * problem.gravity_force.dot(u);
+  if (problem.traction_force.size()) energy.external_work = lambda * problem.traction_force.dot(u);
   out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MechanicalSystem::Momentum{});
   out.flush();
+  if (!linear) path.write(out_dir);
 
   nlohmann::json counters = zero_counters();
-  counters["linear_setups"] = 1;
+  counters["steps"] = r.load_steps;
+  counters["newton_iterations"] = r.newton_iterations;
+  counters["linear_setups"] = r.linear_setups;
+  counters["step_cuts"] = r.load_step_cuts;
+  nlohmann::json settings = {{"degree", model.degree()},
+                             {"material", linear ? "linear" : "corotational"},
+                             {"linear_solver", solver->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu"}};
+  double seconds_assembly = r.seconds_assembly, seconds_rotations = 0;
+  if (system) {
+    const MechanicalCounters& mc = system->counters();
+    counters["residual_evaluations"] = mc.force_evaluations;
+    counters["jacobian_evaluations"] = mc.tangent_evaluations;
+    counters["rotation_updates"] = mc.rotation_updates;
+    counters["svd_fallbacks"] = mc.svd_fallbacks;
+    counters["singular_rotations"] = mc.singular_rotations;
+    seconds_assembly = mc.seconds_assembly;
+    seconds_rotations = mc.seconds_forces;
+    settings["corotation"] = scene.material.corotation == MaterialSpec::Corotation::paper ? "paper" : "consistent";
+    settings["tangent"] = tangent_name(scene.integrator.tangent);
+    settings["inversion_threshold"] = scene.material.inversion_threshold;
+    settings["load_steps"] = options.load_steps;
+    settings["max_load_step_cuts"] = options.max_cuts;
+    settings["tol"] = options.newton.tol;
+    settings["max_newton_iterations"] = options.newton.max_iterations;
+  }
   nlohmann::json stats = {
       {"method", "static"},
-      {"settings", {{"degree", model.degree()}, {"material", "linear"}}},
+      {"settings", settings},
       {"mesh", mesh_stats(model)},
       {"counters", counters},
       {"linear_solver", linear_solver_stats(*solver)},
       {"seconds",
        {{"setup", problem.seconds_setup},
-        {"assembly", r.seconds_assembly},
-        {"rotations", 0.0},
+        {"assembly", seconds_assembly},
+        {"rotations", seconds_rotations},
         {"factorization", r.seconds_factorization},
         {"solve", r.seconds_solve},
         {"output", out.seconds()},
         {"total", problem.seconds_setup + total.seconds()}}},
+      {"load_factor", lambda},
       {"residual_norm", r.residual_norm},
-      {"relative_residual", r.relative_residual}};
+      {"relative_residual", r.relative_residual},
+      {"completed", failure.empty()}};
+  if (!failure.empty()) stats["error"] = failure;
   out.write_stats(stats);
-  std::cout << "static: " << model.num_free() << " dofs, " << model.pattern.nonzeros()
-            << " nonzeros, residual " << r.residual_norm << " (relative " << r.relative_residual
-            << "), " << problem.seconds_setup + total.seconds() << " s -> " << out_dir << "\n";
+  if (!failure.empty()) throw std::runtime_error(failure + "; output so far in " + out_dir);
+  std::cout << "static: " << model.num_free() << " dofs, " << model.pattern.nonzeros() << " nonzeros, ";
+  if (!linear)
+    std::cout << r.load_steps << " load steps (" << r.load_step_cuts << " cuts), " << r.newton_iterations
+              << " Newton iterations, ";
+  std::cout << "residual " << r.residual_norm << " (relative " << r.relative_residual << "), "
+            << problem.seconds_setup + total.seconds() << " s -> " << out_dir << "\n";
 }
 
 }  // namespace bbfem::cli

@@ -2,6 +2,7 @@
 // work starts, and every message names the file and the key (as a dotted path
 // with [N] indices) so that a user can find the mistake without reading code.
 #include <bbfem/scene/scene.hpp>
+#include <bbfem/fem/static_solver.hpp>
 #include <bbfem/util/error.hpp>
 
 #include <nlohmann/json.hpp>
@@ -68,7 +69,7 @@ bool applies_to(Method method, const std::string& key) {
   using Keys = std::vector<std::string>;
   static const Keys common = {"method", "tangent"};
   static const std::vector<std::pair<Method, Keys>> by_method = {
-      {Method::static_solve, {"tol", "max_newton_iterations", "linear_solver"}},
+      {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver"}},
       {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver"}},
       {Method::ida, {"rtol", "atol", "max_order", "max_step", "linear_solver"}},
       {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}}};
@@ -394,12 +395,19 @@ void read_initial(const Reader& r, InitialSpec& initial) {
   r.vec3("scale", initial.scale, non_zero);
 }
 
+// The defaults that depend on the method, before its keys are read (also
+// for a scene without an integrator block: method static).
+void method_defaults(IntegratorSpec& s) {
+  if (s.method == Method::static_solve) s.max_newton_iterations = StaticOptions{}.newton.max_iterations;
+}
+
 IntegratorSpec read_integrator(const Reader& r) {
   r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rtol", "atol",
-                "max_order", "table", "max_step", "tangent", "linear_solver"});
+                "max_order", "table", "max_step", "load_steps", "tangent", "linear_solver"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
+  method_defaults(s);
   for (const std::string& key : r.keys())
     if (!applies_to(s.method, key))
       r.at().key(key).fail("does not apply to method '" + name_of(kMethods, s.method) + "'");
@@ -407,6 +415,7 @@ IntegratorSpec read_integrator(const Reader& r) {
   r.choice("newton", s.newton, kNewton);
   r.number("tol", s.tol, positive);
   r.integer("max_newton_iterations", s.max_newton_iterations, 1);
+  r.integer("load_steps", s.load_steps, 1);
   r.number("rtol", s.rtol, positive);
   r.number("atol", s.atol, positive);
   r.integer("max_order", s.max_order, 1, 5);
@@ -483,6 +492,8 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
     if (s.integrator.tangent == IntegratorSpec::Tangent::projected &&
         (s.material.model != Model::corotational || s.material.corotation == MaterialSpec::Corotation::paper))
       in.at().key("tangent").fail("'projected' needs material.model 'corotational' with corotation 'consistent'");
+  } else {
+    method_defaults(s.integrator);
   }
   if (top.has("time")) {
     const Reader t = top.object("time");
@@ -616,7 +627,7 @@ void apply_override(json& root, const std::string& text) {
   *node = std::move(value);
 }
 
-[[noreturn]] void unsupported(const Scene& scene, const std::string& key, const std::string& what) {
+[[noreturn, maybe_unused]] void unsupported(const Scene& scene, const std::string& key, const std::string& what) {
   throw InputError(scene.source + ": " + key + ": " + what + " is not supported yet");
 }
 
@@ -648,8 +659,6 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 void check_supported(const Scene& s) {
   const IntegratorSpec& in = s.integrator;
   if (in.method != Method::static_solve) return;
-  if (s.material.model != Model::linear)
-    unsupported(s, "material.model", "a static solve with '" + name_of(kModels, s.material.model) + "'");
   // What only a time-dependent run uses is an error rather than ignored.
   const auto not_static = [&](const std::string& key) {
     throw InputError(s.source + ": " + key + ": does not apply to method 'static'");

@@ -46,13 +46,16 @@ struct IntegratorSpec {
   double dt = 1e-3;
   enum class Newton { linearized, full } newton = Newton::linearized;
   double tol = 1e-8;
-  int max_newton_iterations = 20;
+  int max_newton_iterations = 20;  // static: StaticOptions' default (50), set by the parser
   // ida / arkode
   double rtol = 1e-6;
   double atol = 1e-9;
   int max_order = 2;
   std::string table = "ARKODE_ESDIRK436L2SA_6_3_4";
   double max_step = 0;  // 0: no limit
+  // static with a nonlinear material: nominal load increments (see the
+  // README's static method; cut automatically when Newton fails)
+  int load_steps = 1;
   // all nonlinear methods
   enum class Tangent { warped, exact, projected } tangent = Tangent::exact;
   // every method: the solver of the n x n effective matrix (the stiffness
