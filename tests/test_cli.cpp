@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -622,10 +623,154 @@ TEST_F(Cli, InfoCountsInvertedTetsThatRunRefuses) {
   EXPECT_NE(bbfem("info missing.mesh").status, 0);
 }
 
-TEST_F(Cli, UnsupportedFeatureIsAClearError) {
-  expect_clean_failure(
-      bbfem("run '" + kScenes + "cantilever.json' --out out --set material.model=corotational"),
-      "material.model: a static solve with 'corotational' is not supported yet");
+// ---- Static equilibrium with large deformation ----
+
+/// The elastica's cantilever: L = 1, 0.02 x 0.02, E = 1e9, nu = 0 (EI =
+/// 13.33 N m^2), P2 20 x 1 x 1 cells, clamped at x = 0, a dead tip load
+/// P = k EI / L^2 in -z over the end face, the tip probe at the end face's
+/// centre (as in test_elastica).
+std::string elastica_scene(double k) {
+  const double EI = 1e9 * 0.02 * 0.02 * 0.02 * 0.02 / 12;
+  std::ostringstream s;
+  s.precision(17);
+  s << R"({"mesh": {"box": {"size": [1, 0.02, 0.02], "cells": [20, 1, 1]}}, "degree": 2,
+           "material": {"model": "corotational", "young": 1e9, "poisson": 0, "density": 1000},
+           "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+           "loads": [{"box": {"min": [0.999999, -1, -1], "max": [1.000001, 1, 1]}, "total_force": [0, 0, )"
+    << -k * EI << R"(]}],
+           "integrator": {"method": "static"},
+           "probes": [{"name": "tip", "point": [1, 0.01, 0.01]}]})";
+  return s.str();
+}
+
+TEST_F(Cli, StaticCorotationalCantileverMatchesTheElastica) {
+  // Mattiasson 1981, Table I (dead tip load): tip deflection v / L and
+  // shortening u / L at k = P L^2 / EI.
+  struct Row { double k, vertical, shortening; };
+  for (const Row& ref : {Row{1, 0.30172, 0.05643}, Row{2, 0.49346, 0.16064}, Row{5, 0.71379, 0.38763}}) {
+    write("scene.json", elastica_scene(ref.k));
+    const Result r = bbfem("run scene.json --out out");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));  // t,probe,ux,uy,uz
+    ASSERT_EQ(probes.size(), 1u);
+    EXPECT_EQ(probes[0][0], "0");
+    EXPECT_EQ(probes[0][1], "tip");
+    const double v = -std::stod(probes[0][4]), u = -std::stod(probes[0][2]);
+    std::printf("k = %g: v/L = %.5f (Mattiasson %.5f, %.2f %%), u/L = %.5f (Mattiasson %.5f, %.2f %%)\n", ref.k,
+                v, ref.vertical, 100 * (v / ref.vertical - 1), u, ref.shortening, 100 * (u / ref.shortening - 1));
+    // The bounds of test_elastica for this mesh (measured there 0.07-0.19 %
+    // and 0.19-0.48 %): the error is the mesh's, it falls tenfold on 40
+    // cells; Newton's own error (relative residual 1e-9) is far below.
+    EXPECT_LT(std::abs(v / ref.vertical - 1), 0.005);
+    EXPECT_LT(std::abs(u / ref.shortening - 1), 0.01);
+
+    const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+    EXPECT_EQ(stats["method"], "static");
+    EXPECT_EQ(stats["completed"], true);
+    EXPECT_FALSE(stats.contains("error"));
+    EXPECT_EQ(stats["load_factor"], 1.0);
+    EXPECT_EQ(stats["settings"]["material"], "corotational");
+    EXPECT_EQ(stats["settings"]["load_steps"], 1);  // the default
+    EXPECT_EQ(stats["settings"]["max_newton_iterations"], 50);
+    EXPECT_EQ(stats["settings"]["tangent"], "exact");
+    const auto& c = stats["counters"];
+    EXPECT_EQ(c["step_cuts"], 0);
+    EXPECT_EQ(c["steps"], 1);
+    EXPECT_GT(c["newton_iterations"].get<int>(), 2);
+    EXPECT_LE(c["newton_iterations"].get<int>(), 50);
+    EXPECT_GE(c["linear_setups"].get<int>(), 1);
+    EXPECT_LE(c["linear_setups"].get<int>(), c["newton_iterations"].get<int>() + 1);
+    EXPECT_GE(c["rotation_updates"].get<long>(), c["newton_iterations"].get<long>());
+    EXPECT_LT(stats["relative_residual"].get<double>(), 1e-8);
+    EXPECT_LT(stats["residual_norm"].get<double>(), 1e-8 * ref.k * 13.34);
+    // One equilibrium: the elastic energy is below half the work of the
+    // load, as the bent beam stiffens (v grows slower than P).
+    const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+    ASSERT_EQ(e.size(), 1u);
+    EXPECT_GT(e(0, "elastic"), 0);
+    EXPECT_LT(e(0, "elastic"), 0.5 * e(0, "external_work"));
+    EXPECT_NEAR(e(0, "external_work"), ref.k * 1e9 * 1.6e-7 / 12 * v, 2e-3 * e(0, "external_work"));
+    const Table path(slurp(dir_ / "out/load_steps.csv"), "load_factor,newton_iterations,residual_norm,tip_ux,tip_uy,tip_uz");
+    ASSERT_EQ(path.size(), 1u);
+    EXPECT_EQ(path(0, "load_factor"), 1.0);
+    EXPECT_EQ(path(0, "tip_uz"), std::stod(probes[0][4]));
+  }
+}
+
+TEST_F(Cli, StaticLoadStepsAndCutsAreCounted) {
+  // k = 5 with at most 15 Newton iterations per increment: the increments
+  // of half the load fail and are cut (in one increment Newton needs ~34).
+  write("scene.json", elastica_scene(5));
+  ASSERT_EQ(bbfem("run scene.json --out one").status, 0);
+  const Result r = bbfem("run scene.json --out cut --set integrator.load_steps=2 "
+                         "--set integrator.max_newton_iterations=15");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "cut/stats.json"));
+  EXPECT_EQ(stats["settings"]["load_steps"], 2);
+  const int cuts = stats["counters"]["step_cuts"];
+  EXPECT_GE(cuts, 1);
+  EXPECT_EQ(stats["counters"]["steps"], 2 + cuts);  // each cut turns one increment into two
+  const Table path(slurp(dir_ / "cut/load_steps.csv"), "load_factor,newton_iterations,residual_norm,tip_ux,tip_uy,tip_uz");
+  ASSERT_EQ(path.size(), static_cast<std::size_t>(2 + cuts));
+  bool half = false;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (i > 0) EXPECT_GT(path(i, "load_factor"), path(i - 1, "load_factor"));
+    EXPECT_LE(path(i, "newton_iterations"), 15);
+    half = half || path(i, "load_factor") == 0.5;
+  }
+  EXPECT_TRUE(half);  // the nominal load factors are reached
+  EXPECT_EQ(path(path.size() - 1, "load_factor"), 1.0);
+  // The same equilibrium as in one increment.
+  const auto one = csv_rows(slurp(dir_ / "one/probes.csv")), cut = csv_rows(slurp(dir_ / "cut/probes.csv"));
+  ASSERT_EQ(one.size(), 1u);
+  ASSERT_EQ(cut.size(), 1u);
+  for (int c : {2, 3, 4}) EXPECT_NEAR(std::stod(cut[0][c]), std::stod(one[0][c]), 1e-8) << c;
+  EXPECT_NE(r.out.find("cuts"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, StaticFailureKeepsTheEquilibriumReached) {
+  // The warped tangent converges linearly: 3 iterations per increment are
+  // too few even at 1/1024 of the load once the beam bends a little.
+  write("scene.json", elastica_scene(1));
+  const Result r = bbfem("run scene.json --out out --set integrator.tangent=warped "
+                         "--set integrator.max_newton_iterations=3 --set output.vtu=true");
+  ASSERT_TRUE(WIFEXITED(r.status));
+  EXPECT_EQ(WEXITSTATUS(r.status), 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("reached load factor"), std::string::npos) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["completed"], false);
+  const std::string error = stats["error"];
+  const double lambda = stats["load_factor"];
+  EXPECT_LT(lambda, 1);
+  std::ostringstream reached;
+  reached << "reached load factor " << lambda << " of 1";
+  EXPECT_NE(error.find(reached.str()), std::string::npos) << error;
+  EXPECT_GE(stats["counters"]["step_cuts"].get<int>(), 10);  // cut to the floor: max_cuts 10
+  EXPECT_EQ(stats["settings"]["max_load_step_cuts"], 10);
+  // What it has: the probe row and the frame of the last equilibrium, the load path to it.
+  const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));
+  ASSERT_EQ(probes.size(), 1u);
+  const double tip_uz = std::stod(probes[0][4]);
+  EXPECT_TRUE(fs::exists(dir_ / "out/frames/frame_00000.vtu"));
+  const Table path(slurp(dir_ / "out/load_steps.csv"), "load_factor,newton_iterations,residual_norm,tip_ux,tip_uy,tip_uz");
+  EXPECT_EQ(path.size(), stats["counters"]["steps"].get<std::size_t>());
+  if (lambda > 0) {
+    ASSERT_GE(path.size(), 1u);
+    EXPECT_EQ(path(path.size() - 1, "load_factor"), lambda);
+    EXPECT_EQ(path(path.size() - 1, "tip_uz"), tip_uz);
+    EXPECT_LT(tip_uz, 0);
+  }
+}
+
+TEST_F(Cli, LoadStepsIsAStaticKey) {
+  expect_clean_failure(bbfem("run '" + kScenes + "cantilever.json' --out out --set integrator.method=ida "
+                             "--set integrator.load_steps=4"),
+                       "integrator.load_steps: does not apply to method 'ida'");
+  expect_clean_failure(bbfem("run '" + kScenes + "cantilever.json' --out out --set integrator.load_steps=0"),
+                       "integrator.load_steps: must be an integer >= 1, got 0");
+  expect_clean_failure(bbfem("run '" + kScenes + "cantilever.json' --out out --set integrator.load_steps=1.5"),
+                       "integrator.load_steps: expected an integer, got number 1.5");
 }
 
 TEST_F(Cli, UsageErrors) {

@@ -3,9 +3,14 @@
 #include <bbfem/fem/probe.hpp>
 #include <bbfem/fem/static_solver.hpp>
 
+#include "model_fixtures.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <sstream>
 
 namespace bbfem {
 namespace {
@@ -141,6 +146,194 @@ TEST(StaticSolve, ThroughTheSharedNewtonSolver) {
               big.relative_residual);
   EXPECT_LT(big.relative_residual, 1e-8);
   EXPECT_GT(big.newton_iterations, 2);
+}
+
+}  // namespace
+}  // namespace bbfem
+
+namespace bbfem {
+namespace {
+
+// Load stepping on a slender cantilever: L = 1, 0.02 x 0.02, E = 1e9,
+// nu = 0, P2 20 x 1 x 1 cells, clamped at x = 0, a dead tip load of
+// k = P L^2 / EI (the elastica beam of test_elastica, which checks its
+// equilibria against Mattiasson's values).
+struct SlenderBeam {
+  static constexpr double kBendingStiffness = 1e9 * 0.02 * 0.02 * 0.02 * 0.02 / 12;
+  std::shared_ptr<const Model> model;
+  Eigen::VectorXd unit_load;  // 1 N in -z over the end face, free DOFs
+  SlenderBeam() {
+    MaterialSpec mat;
+    mat.model = MaterialSpec::Model::corotational;
+    mat.young = 1e9;
+    mat.poisson = 0;
+    FixedSpec clamp;
+    clamp.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+    Model m = make_model(box_mesh(Vec3(1, 0.02, 0.02), {20, 1, 1}), 2, mat, {clamp});
+    LoadSpec load;
+    load.box = {Vec3(1 - 1e-9, -1, -1), Vec3(1 + 1e-9, 1, 1)};
+    load.total_force = Vec3(0, 0, -1);
+    unit_load = restrict_to_free(m, traction_load(m, boundary_faces(m.mesh), load, 0));
+    model = std::make_shared<const Model>(std::move(m));
+  }
+  Eigen::VectorXd load(double k) const { return k * kBendingStiffness * unit_load; }
+};
+
+// Small loads: the corotational equilibrium is the linear one up to terms
+// of second order in the load (the tip's axial shortening, the stiffening
+// of the bent beam), so ||u_corot - u_lin|| falls 4-fold per halving of the
+// load; relative to ||u_lin|| it falls 2-fold.
+TEST(StaticLoadStepping, SmallLoadsGiveTheLinearAnswerToSecondOrder) {
+  const SlenderBeam beam;
+  const Model linear = testing::with_material(*beam.model, MaterialSpec::Model::linear);
+  auto klu = make_klu_solver();
+  const Eigen::VectorXd u_unit = solve_linear_static(linear, beam.unit_load, *klu).u;
+
+  // The linear material through solve_static: one solve whatever load_steps says.
+  StaticOptions options;
+  options.load_steps = 10;
+  MechanicalSystem lin(linear, MechanicalOptions{}, beam.load(0.01));
+  const StaticResult l = solve_static(lin, *make_klu_solver(), options);
+  EXPECT_EQ(l.newton_iterations, 1);
+  EXPECT_EQ(l.load_steps, 1);
+  EXPECT_EQ(l.linear_setups, 1);
+  EXPECT_LT((l.u - beam.load(0.01).norm() / beam.unit_load.norm() * u_unit).norm(), 1e-12 * l.u.norm());
+
+  // k = 0.04: tip deflection 1.3 % of L (the linear P L^3 / 3EI).
+  std::vector<double> differences;
+  for (double k : {0.04, 0.02, 0.01}) {
+    MechanicalSystem corot(beam.model, MechanicalOptions{}, beam.load(k));
+    const StaticResult c = solve_static(corot, *make_klu_solver());
+    const Eigen::VectorXd u_lin = k * SlenderBeam::kBendingStiffness * u_unit;
+    differences.push_back((c.u - u_lin).norm());
+    std::printf("k = %g: |u_corot - u_lin| = %.4e (relative %.4e), %d Newton iterations, relative residual %.1e\n",
+                k, differences.back(), differences.back() / u_lin.norm(), c.newton_iterations, c.relative_residual);
+    EXPECT_EQ(c.load_steps, 1);
+    EXPECT_EQ(c.load_step_cuts, 0);
+    EXPECT_LT(c.relative_residual, 1e-6);
+  }
+  for (std::size_t i = 1; i < differences.size(); ++i) {
+    const double order = std::log2(differences[i - 1] / differences[i]);
+    std::printf("measured order in the load: %.3f\n", order);
+    EXPECT_NEAR(order, 2.0, 0.05);
+  }
+}
+
+/// The load factors of the accepted increments.
+std::vector<double> load_factors(const StaticResult& r) {
+  std::vector<double> lambdas;
+  for (const LoadStep& s : r.steps) lambdas.push_back(s.load_factor);
+  return lambdas;
+}
+
+// k = 5 (tip slope 70 degrees): in one increment Newton needs about 34
+// iterations; with at most 15 an increment of half the load fails, and
+// cutting finds increments it can take. The nominal load factors 1/2 and 1
+// are always reached; every accepted increment is 1/(N 2^d) of the load,
+// so there are N + cuts of them; after the cuts the increment grows back.
+TEST(StaticLoadStepping, FailedIncrementsAreCutAndTheSizeGrowsBack) {
+  const SlenderBeam beam;
+  MechanicalSystem reference_system(beam.model, MechanicalOptions{}, beam.load(5));
+  const StaticResult reference = solve_static(reference_system, *make_klu_solver());
+  EXPECT_EQ(reference.load_step_cuts, 0);
+
+  StaticOptions options;
+  options.load_steps = 2;
+  options.newton.max_iterations = 15;
+  int observed = 0;
+  options.observer = [&](const LoadStep& step, const Eigen::VectorXd& u) {
+    ++observed;
+    EXPECT_GT(u.norm(), 0);
+    EXPECT_GT(step.newton_iterations, 0);
+  };
+  MechanicalSystem system(beam.model, MechanicalOptions{}, beam.load(5));
+  const StaticResult r = solve_static(system, *make_klu_solver(), options);
+  const std::vector<double> lambdas = load_factors(r);
+  std::printf("load factors:");
+  for (double l : lambdas) std::printf(" %g", l);
+  std::printf("\n%d cuts, %d Newton iterations (%d in the accepted increments), reference: %d in one increment\n",
+              r.load_step_cuts, r.newton_iterations, [&] {
+                int n = 0;
+                for (const LoadStep& s : r.steps) n += s.newton_iterations;
+                return n;
+              }(), reference.newton_iterations);
+  EXPECT_GE(r.load_step_cuts, 1);
+  EXPECT_EQ(r.load_steps, options.load_steps + r.load_step_cuts);
+  ASSERT_EQ(static_cast<int>(lambdas.size()), r.load_steps);
+  EXPECT_EQ(observed, r.load_steps);
+  EXPECT_EQ(r.load_factor, 1.0);
+  EXPECT_EQ(lambdas.back(), 1.0);
+  EXPECT_NE(std::find(lambdas.begin(), lambdas.end(), 0.5), lambdas.end());
+  double previous = 0, smallest = 1;
+  for (double l : lambdas) {
+    const double increment = l - previous;
+    const double levels = std::log2(1.0 / (options.load_steps * increment));  // the cut depth d
+    EXPECT_NEAR(levels, std::round(levels), 1e-12) << l;
+    EXPECT_LE(levels, options.max_cuts + 1e-12);
+    smallest = std::min(smallest, increment);
+    previous = l;
+  }
+  EXPECT_GT(lambdas.back() - lambdas[lambdas.size() - 2], smallest);  // grown back
+  int accepted = 0;
+  for (const LoadStep& s : r.steps) {
+    EXPECT_LE(s.newton_iterations, options.newton.max_iterations);
+    accepted += s.newton_iterations;
+  }
+  EXPECT_GT(r.newton_iterations, accepted);  // the failed attempts count too
+  EXPECT_GT(r.linear_setups, r.load_steps);
+  // The same equilibrium as the one-increment solve.
+  EXPECT_LT((r.u - reference.u).norm(), 1e-7 * reference.u.norm());
+  EXPECT_LT(r.relative_residual, 1e-8);
+}
+
+// An increment that fails at the smallest increment ends the solve with a
+// SolverError naming the load factor reached; the error carries that
+// equilibrium and the counters. The warped tangent (R K R^T, no geometric
+// stiffness) makes Newton converge linearly, the slower the more the beam
+// bends: with 20 iterations and one cut allowed, k = 1 in 4 load steps
+// fails after the first ones (measured: at load factor 0.25).
+TEST(StaticLoadStepping, FailureNamesTheLoadFactorReached) {
+  const SlenderBeam beam;
+  StaticOptions options;
+  options.load_steps = 4;
+  options.max_cuts = 1;
+  options.newton.max_iterations = 20;
+  MechanicalOptions warped;
+  warped.tangent = CorotationTangent::warped;
+  MechanicalSystem system(beam.model, warped, beam.load(1));
+  try {
+    solve_static(system, *make_klu_solver(), options);
+    FAIL() << "expected a StaticSolveError";
+  } catch (const StaticSolveError& e) {
+    const StaticResult& r = e.result();
+    const std::string message = e.what();
+    std::printf("%s\n", message.c_str());
+    EXPECT_GT(r.load_factor, 0);
+    EXPECT_LT(r.load_factor, 1);
+    ASSERT_EQ(static_cast<int>(r.steps.size()), r.load_steps);
+    ASSERT_FALSE(r.steps.empty());
+    EXPECT_EQ(r.steps.back().load_factor, r.load_factor);
+    std::ostringstream reached;
+    reached << "reached load factor " << r.load_factor << " of 1";
+    EXPECT_NE(message.find(reached.str()), std::string::npos) << message;
+    EXPECT_NE(message.find("max_cuts 1"), std::string::npos) << message;
+    EXPECT_NE(message.find("Newton did not converge"), std::string::npos) << message;  // the cause
+    EXPECT_GE(r.load_step_cuts, 1);
+    // u is the equilibrium at the load factor reached.
+    Eigen::VectorXd f;
+    system.internal_force(r.u, f);
+    const Eigen::VectorXd residual = f - r.load_factor * beam.load(1);
+    EXPECT_LT(residual.norm(), 1e-6 * beam.load(1).norm());
+    EXPECT_NEAR(residual.norm(), r.residual_norm, 1e-12 * beam.load(1).norm());
+  } catch (const SolverError& e) {
+    FAIL() << "a SolverError that is not a StaticSolveError: " << e.what();
+  }
+  StaticOptions bad;
+  bad.load_steps = 0;
+  EXPECT_THROW(solve_static(system, *make_klu_solver(), bad), InputError);
+  bad.load_steps = 1;
+  bad.max_cuts = -1;
+  EXPECT_THROW(solve_static(system, *make_klu_solver(), bad), InputError);
 }
 
 }  // namespace

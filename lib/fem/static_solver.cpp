@@ -161,7 +161,8 @@ class LoadStepper {
         << " failed at the smallest increment 1/(" << options_.load_steps << " x 2^" << depth
         << ") (load_steps " << options_.load_steps << ", max_cuts " << options_.max_cuts << ") after "
         << r_.load_steps << " load steps, " << r_.load_step_cuts << " cuts and " << r_.newton_iterations
-        << " Newton iterations: " << cause.what();
+        << " Newton iterations (target residual tol ||f_ext|| = " << options_.newton.tol * f_ext_.norm()
+        << "): " << cause.what();
       throw StaticSolveError(s.str(), r_);
     }
     ++r_.load_step_cuts;
