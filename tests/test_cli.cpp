@@ -625,21 +625,17 @@ TEST_F(Cli, InfoCountsInvertedTetsThatRunRefuses) {
 
 // ---- Static equilibrium with large deformation ----
 
-/// The elastica's cantilever: L = 1, 0.02 x 0.02, E = 1e9, nu = 0 (EI =
-/// 13.33 N m^2), P2 20 x 1 x 1 cells, clamped at x = 0, a dead tip load
-/// P = k EI / L^2 in -z over the end face, the tip probe at the end face's
-/// centre (as in test_elastica).
-std::string elastica_scene(double k) {
+/// `run` on examples/scenes/large_deflection.json, the elastica's
+/// cantilever: L = 1, 0.02 x 0.02, E = 1e9, nu = 0 (EI = 13.33 N m^2), P2
+/// 20 x 1 x 1 cells, clamped at x = 0, a dead tip load P = k EI / L^2 in -z
+/// over the end face, the tip probe at the end face's centre (as in
+/// test_elastica), without frames unless `extra` asks for them.
+std::string large_deflection(double k, const std::string& out, const std::string& extra = "") {
   const double EI = 1e9 * 0.02 * 0.02 * 0.02 * 0.02 / 12;
   std::ostringstream s;
   s.precision(17);
-  s << R"({"mesh": {"box": {"size": [1, 0.02, 0.02], "cells": [20, 1, 1]}}, "degree": 2,
-           "material": {"model": "corotational", "young": 1e9, "poisson": 0, "density": 1000},
-           "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
-           "loads": [{"box": {"min": [0.999999, -1, -1], "max": [1.000001, 1, 1]}, "total_force": [0, 0, )"
-    << -k * EI << R"(]}],
-           "integrator": {"method": "static"},
-           "probes": [{"name": "tip", "point": [1, 0.01, 0.01]}]})";
+  s << "run '" << kScenes << "large_deflection.json' --out " << out << " --set 'loads[0].total_force=[0,0,"
+    << -k * EI << "]' --set output.vtu=false " << extra;
   return s.str();
 }
 
@@ -648,8 +644,7 @@ TEST_F(Cli, StaticCorotationalCantileverMatchesTheElastica) {
   // shortening u / L at k = P L^2 / EI.
   struct Row { double k, vertical, shortening; };
   for (const Row& ref : {Row{1, 0.30172, 0.05643}, Row{2, 0.49346, 0.16064}, Row{5, 0.71379, 0.38763}}) {
-    write("scene.json", elastica_scene(ref.k));
-    const Result r = bbfem("run scene.json --out out");
+    const Result r = bbfem(large_deflection(ref.k, "out"));
     ASSERT_EQ(r.status, 0) << r.err;
     const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));  // t,probe,ux,uy,uz
     ASSERT_EQ(probes.size(), 1u);
@@ -700,10 +695,8 @@ TEST_F(Cli, StaticCorotationalCantileverMatchesTheElastica) {
 TEST_F(Cli, StaticLoadStepsAndCutsAreCounted) {
   // k = 5 with at most 15 Newton iterations per increment: the increments
   // of half the load fail and are cut (in one increment Newton needs ~34).
-  write("scene.json", elastica_scene(5));
-  ASSERT_EQ(bbfem("run scene.json --out one").status, 0);
-  const Result r = bbfem("run scene.json --out cut --set integrator.load_steps=2 "
-                         "--set integrator.max_newton_iterations=15");
+  ASSERT_EQ(bbfem(large_deflection(5, "one")).status, 0);
+  const Result r = bbfem(large_deflection(5, "cut", "--set integrator.load_steps=2 --set integrator.max_newton_iterations=15"));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto stats = nlohmann::json::parse(slurp(dir_ / "cut/stats.json"));
   EXPECT_EQ(stats["settings"]["load_steps"], 2);
@@ -731,9 +724,8 @@ TEST_F(Cli, StaticLoadStepsAndCutsAreCounted) {
 TEST_F(Cli, StaticFailureKeepsTheEquilibriumReached) {
   // The warped tangent converges linearly: 3 iterations per increment are
   // too few even at 1/1024 of the load once the beam bends a little.
-  write("scene.json", elastica_scene(1));
-  const Result r = bbfem("run scene.json --out out --set integrator.tangent=warped "
-                         "--set integrator.max_newton_iterations=3 --set output.vtu=true");
+  const Result r = bbfem(large_deflection(1, "out", "--set integrator.tangent=warped "
+                                        "--set integrator.max_newton_iterations=3 --set output.vtu=true"));
   ASSERT_TRUE(WIFEXITED(r.status));
   EXPECT_EQ(WEXITSTATUS(r.status), 1) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
