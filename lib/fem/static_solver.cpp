@@ -1,21 +1,28 @@
 // Static equilibrium by load stepping and Newton (see static_solver.hpp).
 //
-// Why load steps: Newton on f(u) = f_ext from the rest shape converges
-// only where the linearization at the start is a fair guess; for a
-// cantilever bent to a tip slope of 40 degrees or more (the elastica's
-// k = P L^2 / EI >= 2) the first linear step overshoots the arc so far that
-// the line search spends most iterations pulling it back. From the
-// equilibrium at a nearby load the linearization is good and Newton
-// converges quadratically with the consistent Hessian in 4-6 iterations.
-// Why cutting rather than a fixed small increment: most scenes need no
-// increments at all, and a scene that does needs them only where the load
-// path turns hard, so a failed increment is halved where it failed (as the
-// fixed-step integrators cut a time step, integrators/fixed_step.hpp).
+// Why increments at all: Newton with the consistent Hessian and the energy
+// line search of newton.hpp usually reaches a large-deflection equilibrium
+// from rest in one increment (the elastica cantilever at k = P L^2 / EI =
+// 1 ... 20 in 25-34 iterations), and then that is the cheapest way (k = 5:
+// 34 iterations in one increment, 111 in ten). Increments are for what one
+// Newton solve cannot do: follow a load path (the equilibria between, for a
+// load-displacement curve or a problem with more than one equilibrium) and
+// recover when Newton fails. Why cutting: where Newton fails is where the
+// load path turns hard, so a failed increment is halved there and only
+// there, as the fixed-step integrators cut a time step
+// (integrators/fixed_step.hpp), and the size grows back after it.
+//
+// Why the tolerance is relative to the full load: the corotational force
+// has a round-off floor of about eps |K_e| |X| per node (u = R^T x - X
+// cancels positions of the size of the body), a few 1e-9 N on the elastica
+// beam; relative to the first residual of a small increment that floor is
+// out of reach, while the accuracy that matters, that of the final
+// equilibrium, is set against the load.
 //
 // Tests: test_static_solver (the linear answer to second order in the
-// load, cutting, failures naming the load factor), test_elastica
-// (large deflections against the elastica), test_cli (the same through
-// `bbfem run`).
+// load, cutting, failures naming the load factor), test_cli (the elastica
+// through `bbfem run`; test_elastica checks the force on the same beam
+// with a load stepping of its own).
 #include <bbfem/fem/static_solver.hpp>
 
 #include <bbfem/util/timer.hpp>
