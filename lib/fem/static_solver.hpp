@@ -5,9 +5,9 @@
 //
 // Load stepping: the load factor lambda goes 1/N, 2/N, ..., 1 (N =
 // load_steps); each increment starts Newton from the equilibrium of the
-// previous one. An increment whose Newton fails (a SolverError: no
-// convergence, a line search without decrease, a singular tangent; or a
-// StateError: a state the forces cannot be evaluated at) is retried from
+// previous one. An increment whose Newton fails (any SolverError: no
+// convergence, a singular tangent, ...; or a StateError: a state the
+// forces cannot be evaluated at) is retried from
 // that equilibrium as two increments of half the size, each of them cut
 // again when it fails, down to 1 / (N 2^max_cuts) of the load. After the
 // halves of a cut increment have converged the increment size grows back
