@@ -7,9 +7,9 @@
 // load_steps); each increment starts Newton from the equilibrium of the
 // previous one. An increment whose Newton fails (any SolverError: no
 // convergence, a singular tangent, ...; or a StateError: a state the
-// forces cannot be evaluated at) is retried from
-// that equilibrium as two increments of half the size, each of them cut
-// again when it fails, down to 1 / (N 2^max_cuts) of the load. After the
+// forces cannot be evaluated at) is retried from that equilibrium as two
+// increments of half the size, each of them cut again when it fails, down
+// to 1 / (N 2^max_cuts) of the load. After the
 // halves of a cut increment have converged the increment size grows back
 // level by level: the second half of a cut increment is tried at its own
 // size, and the next nominal increment at 1/N, so the accepted load factors
