@@ -11,8 +11,10 @@ std::unique_ptr<TimeIntegrator> make_integrator(const IntegratorOptions& options
           return std::make_unique<ImplicitEuler>(system, o, std::move(solver));
         else if constexpr (std::is_same_v<O, IdaOptions>)
           return std::make_unique<IdaIntegrator>(system, o, std::move(solver));
-        else
+        else if constexpr (std::is_same_v<O, ArkodeOptions>)
           return std::make_unique<ArkodeIntegrator>(system, o, std::move(solver));
+        else
+          return std::make_unique<GeneralizedAlpha>(system, o, std::move(solver));
       },
       options);
 }

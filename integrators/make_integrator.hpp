@@ -4,6 +4,7 @@
 #pragma once
 
 #include <bbfem/integrators/arkode_integrator.hpp>
+#include <bbfem/integrators/generalized_alpha.hpp>
 #include <bbfem/integrators/ida_integrator.hpp>
 #include <bbfem/integrators/implicit_euler.hpp>
 #include <bbfem/integrators/time_integrator.hpp>
@@ -14,7 +15,7 @@
 namespace bbfem {
 
 /// The settings of one method; the alternative chosen picks the method.
-using IntegratorOptions = std::variant<ImplicitEulerOptions, IdaOptions, ArkodeOptions>;
+using IntegratorOptions = std::variant<ImplicitEulerOptions, IdaOptions, ArkodeOptions, GeneralizedAlphaOptions>;
 
 /// The integrator of `options` on `system` (which must outlive it: a
 /// temporary system is refused at compile time). Its Newton systems are

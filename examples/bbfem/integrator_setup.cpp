@@ -47,6 +47,14 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.max_iterations = spec.max_newton_iterations;
       return o;
     }
+    case IntegratorSpec::Method::generalized_alpha: {
+      GeneralizedAlphaOptions o;
+      o.dt = spec.dt;
+      o.rho_inf = spec.rho_inf;
+      o.tol = spec.tol;
+      o.max_iterations = spec.max_newton_iterations;
+      return o;
+    }
     case IntegratorSpec::Method::static_solve: break;
   }
   throw InputError("integrator.method: 'static' is not a time integrator");
@@ -90,6 +98,19 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
         if constexpr (std::is_same_v<O, ImplicitEulerOptions>) {
           return {{"dt", o.dt},
                   {"newton", o.full_newton ? "full" : "linearized"},
+                  {"tol", o.tol},
+                  {"max_newton_iterations", o.max_iterations},
+                  {"linear_solver", linear_solver_key(integrator)}};
+        } else if constexpr (std::is_same_v<O, GeneralizedAlphaOptions>) {
+          const GeneralizedAlphaParameters p = GeneralizedAlphaParameters::from_rho_inf(o.rho_inf);
+          return {{"dt", o.dt},
+                  {"rho_inf", o.rho_inf},
+                  {"alpha_m", p.alpha_m},
+                  {"alpha_f", p.alpha_f},
+                  {"gamma", p.gamma},
+                  {"beta", p.beta},
+                  {"newton", "full"},
+                  {"internal_force", "f(u_{n+1-alpha_f})"},
                   {"tol", o.tol},
                   {"max_newton_iterations", o.max_iterations},
                   {"linear_solver", linear_solver_key(integrator)}};

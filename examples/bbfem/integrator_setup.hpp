@@ -19,8 +19,8 @@ namespace bbfem::cli {
 /// model's).
 MechanicalOptions mechanical_options(const Scene& scene);
 
-/// The options of integrator.method (implicit-euler, ida or arkode) for the
-/// integrator block `spec`.
+/// The options of integrator.method (implicit-euler, generalized-alpha, ida
+/// or arkode) for the integrator block `spec`.
 IntegratorOptions integrator_options(const IntegratorSpec& spec);
 
 /// The load stepping and Newton options of a static solve (load_steps,

@@ -9,7 +9,7 @@
 
 namespace bbfem::cli {
 
-/// Runs integrator.method (implicit-euler) from t = 0 to time.end, writing
+/// Runs integrator.method (any time integrator) from t = 0 to time.end, writing
 /// at every time.output_every.
 void run_dynamic(const Problem& problem, const std::string& out_dir);
 

@@ -40,7 +40,8 @@ using Model = MaterialSpec::Model;
 const NameTable<Method> kMethods = {{"static", Method::static_solve},
                                     {"implicit-euler", Method::implicit_euler},
                                     {"ida", Method::ida},
-                                    {"arkode", Method::arkode}};
+                                    {"arkode", Method::arkode},
+                                    {"generalized-alpha", Method::generalized_alpha}};
 const NameTable<Model> kModels = {{"linear", Model::linear},
                                   {"corotational", Model::corotational}};
 const NameTable<IntegratorSpec::Newton> kNewton = {{"linearized", IntegratorSpec::Newton::linearized},
@@ -72,7 +73,8 @@ bool applies_to(Method method, const std::string& key) {
       {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver"}},
       {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver"}},
       {Method::ida, {"rtol", "atol", "max_order", "max_step", "linear_solver"}},
-      {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}}};
+      {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}},
+      {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "linear_solver"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   if (in(common)) return true;
   for (const auto& [m, keys] : by_method)
@@ -142,6 +144,7 @@ const Check non_negative{[](double x) { return x >= 0; }, ">= 0"};
 const Check non_zero{[](double x) { return x != 0; }, "non-zero"};
 const Check poisson_range{[](double x) { return x > -1 && x < 0.5; }, "in (-1, 0.5)"};
 const Check unit_half_open{[](double x) { return x >= 0 && x < 1; }, "in [0, 1)"};
+const Check unit_closed{[](double x) { return x >= 0 && x <= 1; }, "in [0, 1]"};
 
 // ---------------------------------------------------------------------------
 // Reading single values
@@ -402,7 +405,7 @@ void method_defaults(IntegratorSpec& s) {
 }
 
 IntegratorSpec read_integrator(const Reader& r) {
-  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rtol", "atol",
+  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rho_inf", "rtol", "atol",
                 "max_order", "table", "max_step", "load_steps", "tangent", "linear_solver"});
   r.require("method");
   IntegratorSpec s;
@@ -416,6 +419,7 @@ IntegratorSpec read_integrator(const Reader& r) {
   r.number("tol", s.tol, positive);
   r.integer("max_newton_iterations", s.max_newton_iterations, 1);
   r.integer("load_steps", s.load_steps, 1);
+  r.number("rho_inf", s.rho_inf, unit_closed);
   r.number("rtol", s.rtol, positive);
   r.number("atol", s.atol, positive);
   r.integer("max_order", s.max_order, 1, 5);

@@ -41,12 +41,15 @@ struct InitialSpec {
 };
 
 struct IntegratorSpec {
-  enum class Method { static_solve, implicit_euler, ida, arkode } method = Method::static_solve;
-  // implicit-euler
+  enum class Method { static_solve, implicit_euler, ida, arkode, generalized_alpha } method = Method::static_solve;
+  // implicit-euler and generalized-alpha (newton: implicit-euler only;
+  // generalized-alpha always runs full Newton)
   double dt = 1e-3;
   enum class Newton { linearized, full } newton = Newton::linearized;
   double tol = 1e-8;
   int max_newton_iterations = 20;  // static: StaticOptions' default (50), set by the parser
+  // generalized-alpha: the spectral radius at infinite frequency, in [0, 1]
+  double rho_inf = 0.9;
   // ida / arkode
   double rtol = 1e-6;
   double atol = 1e-9;
