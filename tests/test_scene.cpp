@@ -162,6 +162,18 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(e.integrator.newton, IntegratorSpec::Newton::full);
   EXPECT_EQ(e.integrator.max_newton_iterations, 5);
 
+  const Scene g = parse_scene(with(R"("integrator": {"method": "generalized-alpha", "dt": 0.002, "rho_inf": 0.5,
+      "tol": 1e-9, "max_newton_iterations": 7, "tangent": "warped", "linear_solver": "cholmod"})"), "a.json", "");
+  EXPECT_EQ(g.integrator.method, IntegratorSpec::Method::generalized_alpha);
+  EXPECT_EQ(g.integrator.dt, 0.002);
+  EXPECT_EQ(g.integrator.rho_inf, 0.5);
+  EXPECT_EQ(g.integrator.tol, 1e-9);
+  EXPECT_EQ(g.integrator.max_newton_iterations, 7);
+  EXPECT_EQ(g.integrator.tangent, IntegratorSpec::Tangent::warped);
+  EXPECT_EQ(g.integrator.linear_solver, IntegratorSpec::LinearSolver::cholmod);
+  EXPECT_EQ(parse_scene(with(R"("integrator": {"method": "generalized-alpha"})"), "a.json", "").integrator.rho_inf,
+            0.9);  // the default
+
   const Scene i = parse_scene(with(R"("integrator": {"method": "ida", "atol": 1e-12, "max_order": 5})"),
                               "a.json", "");
   EXPECT_EQ(i.integrator.method, IntegratorSpec::Method::ida);
@@ -198,7 +210,7 @@ TEST(Scene, LinearSolverOfEveryMethod) {
   EXPECT_EQ(solver_of(R"({"method": "ida", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
   EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
   EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
-  for (const char* method : {"static", "implicit-euler", "ida", "arkode"}) {
+  for (const char* method : {"static", "implicit-euler", "ida", "arkode", "generalized-alpha"}) {
     SCOPED_TRACE(method);
     const std::string m = std::string(R"({"method": ")") + method + '"';
     EXPECT_EQ(solver_of(m + "}"), IntegratorSpec::LinearSolver::klu);
@@ -463,7 +475,19 @@ const Malformed kMalformed[] = {
     // integrator
     {"integrator_no_method", with(R"("integrator": {"dt": 0.1})"), "integrator.method: is required"},
     {"integrator_method_unknown", integrator("rk4", R"("dt": 1)"),
-     R"(integrator.method: must be one of "static", "implicit-euler", "ida", "arkode", got string "rk4")"},
+     R"(integrator.method: must be one of "static", "implicit-euler", "ida", "arkode", "generalized-alpha", got string "rk4")"},
+    {"integrator_rho_inf_above_one", integrator("generalized-alpha", R"("rho_inf": 1.5)"),
+     "integrator.rho_inf: must be in [0, 1], got 1.5"},
+    {"integrator_rho_inf_negative", integrator("generalized-alpha", R"("rho_inf": -0.1)"),
+     "integrator.rho_inf: must be in [0, 1], got -0.1"},
+    {"integrator_rho_inf_string", integrator("generalized-alpha", R"("rho_inf": "high")"),
+     "integrator.rho_inf: expected a number"},
+    {"integrator_rho_inf_with_euler", integrator("implicit-euler", R"("rho_inf": 0.5)"),
+     "integrator.rho_inf: does not apply to method 'implicit-euler'"},
+    {"integrator_newton_with_generalized_alpha", integrator("generalized-alpha", R"("newton": "full")"),
+     "integrator.newton: does not apply to method 'generalized-alpha'"},
+    {"integrator_full2n_with_generalized_alpha", integrator("generalized-alpha", R"("linear_solver": "full2n")"),
+     "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'generalized-alpha'"},
     {"integrator_dt_with_ida", integrator("ida", R"("dt": 0.1)"), "integrator.dt: does not apply to method 'ida'"},
     {"integrator_linear_solver_name", integrator("arkode", R"("linear_solver": "lu")"),
      R"(integrator.linear_solver: must be one of "klu", "cholmod", "full2n", got string "lu")"},
