@@ -530,6 +530,74 @@ TEST_F(Cli, ArkodeRunWritesEveryOutputTimeAndItsCounters) {
   check_sundials_failure(bad, dir_ / "bad", "ARKStepEvolve");
 }
 
+// ---- Generalized-alpha end to end ----
+
+TEST_F(Cli, GeneralizedAlphaRunWritesTheOutputsAndBooksTheEnergy) {
+  // A linear clamped bar released under gravity with mass damping, dt
+  // 0.01 to 0.5 s: at rho_inf = 1 (the implicit midpoint rule) the booked
+  // dissipation is exactly what the scheme takes out of a linear system,
+  // so energy.csv's total stays at 0 to round-off.
+  const auto scene = [](const std::string& rho_inf) {
+    return R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
+      "material": {"model": "linear", "young": 1e6, "poisson": 0.3, "density": 1000},
+      "damping": {"mass": 0.5}, "gravity": [0, 0, -9.81],
+      "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+      "integrator": {"method": "generalized-alpha", "dt": 0.01)" + rho_inf + R"(},
+      "time": {"end": 0.5, "output_every": 0.05},
+      "probes": [{"name": "tip", "point": [1.0, 0.1, 0.1]}], "output": {"vtu": true}})";
+  };
+  write("scene.json", scene(R"(, "rho_inf": 1)"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("generalized-alpha: 50 steps"), std::string::npos) << r.out;
+  const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));
+  ASSERT_EQ(probes.size(), 11u);
+  EXPECT_EQ(probes[0][1], "tip");
+  EXPECT_LT(std::stod(probes.back()[4]), -0.3);  // the tip falls (measured -0.68 m at 0.5 s)
+  const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
+  ASSERT_EQ(e.size(), 11u);
+  for (std::size_t row = 1; row < e.size(); ++row)
+    EXPECT_GT(e(row, "dissipated"), e(row - 1, "dissipated")) << row;
+  const double scale = e.max("kinetic") + e.max("elastic");
+  EXPECT_GT(e(e.size() - 1, "dissipated"), 0.01 * scale);
+  EXPECT_LT(e.drift("total"), 1e-11 * scale);  // measured 1.4e-13 of it
+  EXPECT_EQ(Table(slurp(dir_ / "out/momentum.csv"), kMomentumHeader).size(), 11u);
+  const Table solver(slurp(dir_ / "out/solver.csv"), "t,steps,newton_iterations,last_step,svd_fallbacks,inverted");
+  ASSERT_EQ(solver.size(), 11u);
+  EXPECT_EQ(solver(10, "steps"), 50);
+  EXPECT_EQ(solver(10, "last_step"), 0.01);
+  EXPECT_TRUE(fs::exists(dir_ / "out/frames/frame_00010.vtu"));
+  EXPECT_TRUE(fs::exists(dir_ / "out/series.pvd"));
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["method"], "generalized-alpha");
+  EXPECT_EQ(stats["completed"], true);
+  EXPECT_EQ(stats["last_order"], 2);
+  const auto& settings = stats["settings"];
+  EXPECT_EQ(settings["rho_inf"], 1.0);
+  EXPECT_EQ(settings["alpha_m"], 0.5);
+  EXPECT_EQ(settings["alpha_f"], 0.5);
+  EXPECT_EQ(settings["gamma"], 0.5);
+  EXPECT_EQ(settings["beta"], 0.25);
+  EXPECT_EQ(settings["dt"], 0.01);
+  EXPECT_EQ(settings["newton"], "full");
+  EXPECT_EQ(settings["linear_solver"], "klu");
+  const auto& c = stats["counters"];
+  EXPECT_EQ(c["steps"], 50);
+  EXPECT_GE(c["newton_iterations"].get<long>(), 50);
+  EXPECT_EQ(c["linear_setups"], 1);  // a linear material: factored once
+  EXPECT_EQ(c["convergence_failures"], 0);
+
+  // The default rho_inf, and a bad one named.
+  write("default.json", scene(""));
+  const Result d = bbfem("run default.json --out default --set output.vtu=false");
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "default/stats.json"))["settings"]["rho_inf"], 0.9);
+  const Result bad = bbfem("run scene.json --out bad --set integrator.rho_inf=1.5");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("integrator.rho_inf: must be in [0, 1], got 1.5"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(Cli, CompareSweepsTheThreeIntegratorsAgainstAReference) {
   // A small sagging bar: 4 implicit Euler steps halving from dt, IDA and
   // ARKODE at rtol 1e-3 ... 1e-7, each against ARKODE at rtol 1e-10.
