@@ -1,4 +1,5 @@
-// Cantilever vibration: fixed-step implicit Euler, IDA and ARKODE side by side.
+// Cantilever vibration: fixed-step implicit Euler and generalized-alpha, IDA
+// and ARKODE side by side.
 //
 //   build/bin/cantilever_vibration            # 3 periods, default settings
 //   build/bin/cantilever_vibration 1e-6       # IDA/ARKODE at rtol 1e-6
@@ -13,7 +14,8 @@
 // from its zero crossings about the mean, the amplitude decay from the first
 // to the last period (undamped, so any decay is the integrator's numerical
 // damping: backward Euler damps strongly, BDF2 a little, the L-stable ESDIRK
-// barely at this accuracy), and the run time. Exits 0 when every frequency
+// barely at this accuracy, generalized-alpha at the same fixed step as
+// implicit Euler not at all at this mode), and the run time. Exits 0 when every frequency
 // and decay is where the README's table puts it (the bounds beside each
 // integrator below; they are for the default rtol 1e-4).
 #include <bbfem/integrators/make_integrator.hpp>
@@ -92,6 +94,8 @@ int main(int argc, char** argv) {
 
   ImplicitEulerOptions euler;
   euler.dt = 1 / (f1 * 200);  // 200 steps per period
+  GeneralizedAlphaOptions alpha;  // rho_inf 0.9, the default
+  alpha.dt = euler.dt;
   IdaOptions ida;
   ida.rtol = rtol;
   ida.atol = rtol * 0.1;  // the tip moves ~1e-2: atol in metres and m/s
@@ -102,10 +106,12 @@ int main(int argc, char** argv) {
   std::printf("Euler-Bernoulli f1 = %.4f Hz; 3.5 periods; IDA/ARKODE rtol %g\n", f1, rtol);
   std::printf("%-22s %10s %8s %14s %9s %8s\n", "integrator", "f [Hz]", "error", "amplitude decay", "time [s]", "steps");
   // Bounds: |frequency error| and the amplitude decay's range. Measured (rtol
-  // 1e-4): implicit Euler +0.45 %, decay 0.9058; IDA +0.18 %, 0.9989; ARKODE
-  // +0.20 %, 1.0001. Bounds: 0.75 % for implicit Euler, 0.5 % for IDA and
-  // ARKODE; decay in [0.895, 0.915] for implicit Euler (its numerical damping),
-  // [0.995, 1.005] for IDA and ARKODE.
+  // 1e-4): implicit Euler +0.45 %, decay 0.9058; generalized-alpha (rho_inf
+  // 0.9) +0.07 %, 0.9989; IDA +0.18 %, 0.9989; ARKODE +0.20 %, 1.0001.
+  // Bounds: 0.75 % for implicit Euler, 0.5 % for generalized-alpha, IDA and
+  // ARKODE; decay in
+  // [0.895, 0.915] for implicit Euler (its numerical damping), [0.995, 1.005]
+  // for the others.
   struct Case {
     const char* name;
     IntegratorOptions spec;
@@ -113,6 +119,7 @@ int main(int argc, char** argv) {
   };
   bool ok = true;
   for (const Case& c : {Case{"implicit Euler h=T/200", euler, 0.0075, 0.895, 0.915},
+                        Case{"gen.-alpha h=T/200", alpha, 0.005, 0.995, 1.005},
                         Case{"IDA (BDF, order <= 2)", ida, 0.005, 0.995, 1.005},
                         Case{"ARKODE ESDIRK436L2SA", arkode, 0.005, 0.995, 1.005}}) {
     const Measured m = measure(model, f_ext, c.spec, end);
