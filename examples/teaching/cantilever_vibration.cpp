@@ -109,9 +109,8 @@ int main(int argc, char** argv) {
   // 1e-4): implicit Euler +0.45 %, decay 0.9058; generalized-alpha (rho_inf
   // 0.9) +0.07 %, 0.9989; IDA +0.18 %, 0.9989; ARKODE +0.20 %, 1.0001.
   // Bounds: 0.75 % for implicit Euler, 0.5 % for generalized-alpha, IDA and
-  // ARKODE; decay in
-  // [0.895, 0.915] for implicit Euler (its numerical damping), [0.995, 1.005]
-  // for the others.
+  // ARKODE; decay in [0.895, 0.915] for implicit Euler (its numerical
+  // damping), [0.995, 1.005] for the others.
   struct Case {
     const char* name;
     IntegratorOptions spec;
