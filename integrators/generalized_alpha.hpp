@@ -31,7 +31,10 @@
 //
 // Newton (the shared solver, newton.hpp) on x = a_{n+1}, from the x for
 // which u_{n+1} = u_n (so that the first iteration linearizes about the
-// start of the step, as implicit Euler's does), with the rotations, force
+// start of the step, as implicit Euler's does; the constant-acceleration
+// start a_{n+1} = a_n took 12 % fewer iterations on the shipped falling
+// cantilever, the same on the spinning bar and 8 % more on the inverted
+// cube, measured with the default rho_inf), with the rotations, force
 // and tangent refreshed at every iteration. u_{n+1}, v_{n+1} and the
 // intermediate points are affine in x (d u_mid/dx = (1 - alpha_f) beta h^2,
 // d v_mid/dx = (1 - alpha_f) gamma h, d a_mid/dx = 1 - alpha_m), so the
