@@ -15,9 +15,9 @@ GeneralizedAlphaParameters GeneralizedAlphaParameters::from_rho_inf(double rho) 
     s << "generalized-alpha: rho_inf must be in [0, 1], got " << rho;
     throw InputError(s.str(), {}, 0, "rho_inf");
   }
-  // Chung & Hulbert 1993, Eqs. 25 (alpha_m, alpha_f from rho_inf), 17
-  // (gamma: second order) and 18 (beta: the most high-frequency dissipation
-  // for the least low-frequency dissipation).
+  // Chung & Hulbert 1993: alpha_m, alpha_f from rho_inf (the spectral
+  // radius at infinite frequency), gamma for second order, beta for the
+  // most high-frequency dissipation with the least low-frequency one.
   GeneralizedAlphaParameters p;
   p.alpha_m = (2 * rho - 1) / (rho + 1);
   p.alpha_f = rho / (rho + 1);

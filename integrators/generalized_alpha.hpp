@@ -5,29 +5,33 @@
 // as omega h -> infinity (1: none; 0: the high modes are annihilated in one
 // step), and the least low-frequency dissipation for that rho_inf.
 //
-// The step from (u_n, v_n, a_n) to t_{n+1} = t_n + h. Newmark's update
-// (Chung & Hulbert Eqs. 2-3),
+// The step from (u_n, v_n, a_n) to t_{n+1} = t_n + h: Newmark's update,
 //   u_{n+1} = u_n + h v_n + h^2 ((1/2 - beta) a_n + beta a_{n+1}),
 //   v_{n+1} = v_n + h ((1 - gamma) a_n + gamma a_{n+1}),
-// and the balance at the intermediate points (their Eq. 4, with
+// and Chung & Hulbert's balance at intermediate points (with
 // x_{n+1-alpha} = (1 - alpha) x_{n+1} + alpha x_n),
 //   M a_{n+1-alpha_m} + D(u_{n+1-alpha_f}) v_{n+1-alpha_f}
 //       + f(u_{n+1-alpha_f}) - f_ext = 0,
-// with the parameters of their Eqs. 25 and 17-18:
+// with their parameters from rho_inf (gamma for second order, beta and
+// alpha_m, alpha_f for the most high- and the least low-frequency
+// dissipation):
 //   alpha_m = (2 rho_inf - 1) / (rho_inf + 1), alpha_f = rho_inf / (rho_inf + 1),
 //   gamma = 1/2 - alpha_m + alpha_f, beta = (1 - alpha_m + alpha_f)^2 / 4.
 //
 // The nonlinear force is evaluated at u_{n+1-alpha_f} (the generalized
 // midpoint form), not interpolated between f(u_n) and f(u_{n+1}) (the
-// trapezoidal form; both are Chung & Hulbert's linear Eq. 4). Why: with
+// trapezoidal form; for a linear force both are Chung & Hulbert's). Why: with
 // rho_inf = 1 (alpha_m = alpha_f = gamma = 1/2, beta = 1/4) the midpoint
 // form is exactly the implicit midpoint rule on (u, v), which is symplectic
 // and keeps every quadratic invariant, so the linear and angular momentum
 // of the consistent corotational force are conserved to Newton's
 // tolerance, and the energy of a linear system exactly, while the
 // trapezoidal form (the trapezoidal rule at rho_inf = 1) does not conserve
-// the angular momentum of a rotating body (Simo & Tarnow 1992, ZAMP
-// 43:757). Both forms are second order and agree for a linear force.
+// the angular momentum of a rotating body: its change per step carries
+// the torque (x_n + x_{n+1})/2 x (f(u_n) + f(u_{n+1})), which does not
+// vanish although each x_k x f(u_k) does (Simo & Tarnow 1992, ZAMP 43:757,
+// discuss both rules). Both forms are second order and agree for a linear
+// force.
 //
 // Newton (the shared solver, newton.hpp) on x = a_{n+1}, from the x for
 // which u_{n+1} = u_n (so that the first iteration linearizes about the
@@ -40,8 +44,8 @@
 // d v_mid/dx = (1 - alpha_f) gamma h, d a_mid/dx = 1 - alpha_m), so the
 // Newton matrix is the effective matrix
 //   (1 - alpha_m) M + (1 - alpha_f) gamma h D + (1 - alpha_f) beta h^2 K(u_mid)
-// (scaled like implicit Euler's M + h D + h^2 K; a
-// linear material's is factored once per step size). When f is the
+// (scaled like implicit Euler's M + h D + h^2 K; a linear material's is
+// factored once per step size). When f is the
 // gradient of the elastic energy E and D is constant, the residual is the
 // gradient of the incremental potential
 //   Pi(x) = a_mid.M a_mid / (2 (1 - alpha_m))
@@ -60,6 +64,14 @@
 // system it is exactly the energy the scheme takes out, so energy.csv's
 // total is then conserved to round-off; the numerical dissipation of
 // rho_inf < 1 is not in it.
+//
+// The price: full Newton always (at least two force evaluations per step,
+// where linearized implicit Euler takes one), a third state vector, and at
+// rho_inf = 1 no damping of the mesh modes a sudden load excites; a
+// nonlinear material's energy is not conserved exactly at any rho_inf.
+// test_generalized_alpha measures the order (linear mode against its closed
+// form, corotational bar against a fine run), the spectral radius at low
+// and high omega h, energy and momenta at rho_inf = 1, and the interface.
 //
 // Time, step cutting and the step budget: see fixed_step.hpp.
 #pragma once
@@ -87,7 +99,7 @@ struct GeneralizedAlphaOptions {
   StepControl control;        // step cutting and the step budget
 };
 
-/// The scheme's coefficients from rho_inf (Chung & Hulbert Eqs. 25, 17, 18).
+/// The scheme's coefficients from rho_inf (Chung & Hulbert 1993).
 struct GeneralizedAlphaParameters {
   double alpha_m = 0.5, alpha_f = 0.5, gamma = 0.5, beta = 0.25;
   /// Throws InputError unless rho_inf is in [0, 1].

@@ -58,8 +58,9 @@ Eigen::VectorXd static_shape(const Model& model, double scale) {
 }
 
 TEST(GeneralizedAlpha, ParametersFromRhoInf) {
-  // rho_inf = 1: the trapezoidal rule (Chung & Hulbert Sec. 4, no
-  // dissipation); rho_inf = 0: asymptotic annihilation.
+  // rho_inf = 1: Newmark's average acceleration (gamma = 1/2, beta = 1/4,
+  // no dissipation); rho_inf = 0: asymptotic annihilation (Chung & Hulbert
+  // 1993).
   const auto one = GeneralizedAlphaParameters::from_rho_inf(1);
   EXPECT_DOUBLE_EQ(one.alpha_m, 0.5);
   EXPECT_DOUBLE_EQ(one.alpha_f, 0.5);
