@@ -146,6 +146,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
       {"completed", failure.empty()}};
   if (!failure.empty()) stats["error"] = failure;
   out.write_stats(stats);
+  warn_about_accuracy(*solver, std::cerr);
   if (!failure.empty()) throw std::runtime_error(failure + "; output so far in " + out_dir);
   std::cout << "static: " << model.num_free() << " dofs, " << model.pattern.nonzeros() << " nonzeros, ";
   if (!linear)

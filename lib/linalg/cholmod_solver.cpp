@@ -45,6 +45,7 @@
 // Tested in tests/test_linear_solver.cpp against KLU and a dense solve, on
 // refactorization with new values, on the indefinite fallback and its
 // return to Cholesky, and on the unsymmetric route.
+#include <bbfem/linalg/details/checked_solve.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/util/error.hpp>
 #include <bbfem/util/timer.hpp>
@@ -52,6 +53,7 @@
 #include <cholmod.h>
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -82,7 +84,7 @@ class SerialBlas {
 
 class CholmodSolver final : public LinearSolver {
  public:
-  CholmodSolver() {
+  explicit CholmodSolver(const DirectSolveOptions& options) : options_(options), check_(options) {
     cholmod_start(&common_);
     common_.supernodal = CHOLMOD_SUPERNODAL;
     // An indefinite matrix is detected at the first bad supernode and the
@@ -113,6 +115,7 @@ class CholmodSolver final : public LinearSolver {
       factor_ = cholmod_analyze(&view, &common_);
       if (!factor_) fail("cholmod_analyze");
       lnz_ = static_cast<long>(common_.lnz);
+      check_.analyze(A, details::CheckedSolve::Storage::upper);
     } else {
       analyze_lu(A);
     }
@@ -143,6 +146,13 @@ class CholmodSolver final : public LinearSolver {
     ++stats_.factorizations;
     stats_.factor_nonzeros = lnz_;
     stats_.rcond = cholmod_rcond(factor_, &common_);
+    if (check_.factored(A, stats_.rcond)) {
+      const Timer estimate;
+      const SerialBlas serial;
+      auto solve = [&](Eigen::VectorXd& x) { solve_factored(x); };  // A^{-T} = A^{-1}
+      check_.record_condition(check_.one_norm() * details::estimate_inverse_one_norm(n_, solve, solve), stats_);
+      stats_.seconds_checks += estimate.seconds();
+    }
     stats_.seconds_factorization += t.seconds();
   }
 
@@ -155,27 +165,32 @@ class CholmodSolver final : public LinearSolver {
     if (!factor_ || !factored_) throw std::logic_error("CHOLMOD: solve before factor");
     Timer t;
     const SerialBlas serial;
-    cholmod_dense B{};
-    B.nrow = static_cast<size_t>(b.size());
-    B.ncol = 1;
-    B.nzmax = B.nrow;
-    B.d = B.nrow;
-    B.x = b.data();
-    B.xtype = CHOLMOD_REAL;
-    B.dtype = CHOLMOD_DOUBLE;
-    if (!cholmod_solve2(CHOLMOD_A, factor_, &B, nullptr, &X_, nullptr, &Y_, &E_, &common_)) fail("cholmod_solve2");
-    std::memcpy(b.data(), X_->x, sizeof(double) * static_cast<size_t>(b.size()));
+    check_.solve(b, [&](Eigen::VectorXd& x) { solve_factored(x); }, stats_);
     ++stats_.solves;
     stats_.seconds_solve += t.seconds();
   }
 
-  std::unique_ptr<LinearSolver> another() const override { return make_cholmod_solver(); }
+  std::unique_ptr<LinearSolver> another() const override { return make_cholmod_solver(options_); }
   const LinearSolverStats& stats() const override { return stats_; }
   std::string name() const override {
     return symmetric_ || !lu_ ? "cholmod (supernodal)" : "cholmod -> " + lu_->name() + " (matrix not symmetric)";
   }
 
  private:
+  /// x = A^{-1} x by the Cholesky factor.
+  void solve_factored(Eigen::VectorXd& x) {
+    cholmod_dense B{};
+    B.nrow = static_cast<size_t>(x.size());
+    B.ncol = 1;
+    B.nzmax = B.nrow;
+    B.d = B.nrow;
+    B.x = x.data();
+    B.xtype = CHOLMOD_REAL;
+    B.dtype = CHOLMOD_DOUBLE;
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &B, nullptr, &X_, nullptr, &Y_, &E_, &common_)) fail("cholmod_solve2");
+    std::memcpy(x.data(), X_->x, sizeof(double) * static_cast<size_t>(x.size()));
+  }
+
   static cholmod_sparse wrap(const CscMatrix& A) {
     cholmod_sparse s{};
     s.nrow = s.ncol = static_cast<size_t>(A.n);
@@ -193,7 +208,7 @@ class CholmodSolver final : public LinearSolver {
   }
 
   void analyze_lu(const CscMatrix& A) {
-    if (!lu_) lu_ = make_klu_solver();
+    if (!lu_) lu_ = make_klu_solver(KluOrdering::amd, options_);
     lu_->analyze(A);
     lu_analysed_ = true;
   }
@@ -232,6 +247,14 @@ class CholmodSolver final : public LinearSolver {
     stats_.solves += after.solves - before.solves;
     stats_.seconds_factorization += after.seconds_factorization - before.seconds_factorization;
     stats_.seconds_solve += after.seconds_solve - before.seconds_solve;
+    stats_.checked_solves += after.checked_solves - before.checked_solves;
+    stats_.refined_solves += after.refined_solves - before.refined_solves;
+    stats_.refinements += after.refinements - before.refinements;
+    stats_.condition_estimates += after.condition_estimates - before.condition_estimates;
+    stats_.seconds_checks += after.seconds_checks - before.seconds_checks;
+    // The LU's worst cases are this solver's too.
+    stats_.max_backward_error = std::max(stats_.max_backward_error, after.max_backward_error);
+    stats_.condition_estimate = std::max(stats_.condition_estimate, after.condition_estimate);
   }
 
   void release() {
@@ -247,6 +270,8 @@ class CholmodSolver final : public LinearSolver {
     throw SolverError(s.str());
   }
 
+  DirectSolveOptions options_;
+  details::CheckedSolve check_;
   cholmod_common common_{};
   cholmod_factor* factor_ = nullptr;
   cholmod_dense *X_ = nullptr, *Y_ = nullptr, *E_ = nullptr;  // cholmod_solve2's reusable workspace
@@ -262,6 +287,8 @@ class CholmodSolver final : public LinearSolver {
 
 }  // namespace
 
-std::unique_ptr<LinearSolver> make_cholmod_solver() { return std::make_unique<CholmodSolver>(); }
+std::unique_ptr<LinearSolver> make_cholmod_solver(const DirectSolveOptions& options) {
+  return std::make_unique<CholmodSolver>(options);
+}
 
 }  // namespace bbfem

@@ -1,3 +1,4 @@
+#include <bbfem/linalg/details/checked_solve.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/util/error.hpp>
 #include <bbfem/util/timer.hpp>
@@ -17,7 +18,7 @@ constexpr double kRefactorRcondLimit = 1e-12;
 
 class KluSolver final : public LinearSolver {
  public:
-  explicit KluSolver(KluOrdering ordering) {
+  KluSolver(KluOrdering ordering, const DirectSolveOptions& options) : options_(options), check_(options) {
     klu_defaults(&common_);
     common_.ordering = ordering == KluOrdering::amd ? 0 : 1;
   }
@@ -33,6 +34,7 @@ class KluSolver final : public LinearSolver {
     symbolic_ = klu_analyze(A.n, const_cast<int*>(A.col_start.data()),
                             const_cast<int*>(A.row_index.data()), &common_);
     if (!symbolic_) fail("klu_analyze");
+    check_.analyze(A, details::CheckedSolve::Storage::full);
     ++stats_.analyses;
     stats_.seconds_analysis += t.seconds();
   }
@@ -67,6 +69,13 @@ class KluSolver final : public LinearSolver {
         << "): is the body free to move rigidly or are clamped regions empty?";
       throw SolverError(s.str());
     }
+    if (check_.factored(A, common_.rcond)) {
+      // klu_condest: ||A||_1 times Hager's estimate of ||A^{-1}||_1.
+      const Timer estimate;
+      if (!klu_condest(Ap, Ax, symbolic_, numeric_, &common_)) fail("klu_condest");
+      check_.record_condition(common_.condest, stats_);
+      stats_.seconds_checks += estimate.seconds();
+    }
     stats_.seconds_factorization += t.seconds();
   }
 
@@ -74,13 +83,18 @@ class KluSolver final : public LinearSolver {
   void solve(Eigen::VectorXd& b) override {
     if (!numeric_) throw std::logic_error("KLU: solve before factor");
     Timer t;
-    if (!klu_solve(symbolic_, numeric_, n_, 1, b.data(), &common_)) fail("klu_solve");
+    check_.solve(
+        b,
+        [&](Eigen::VectorXd& x) {
+          if (!klu_solve(symbolic_, numeric_, n_, 1, x.data(), &common_)) fail("klu_solve");
+        },
+        stats_);
     ++stats_.solves;
     stats_.seconds_solve += t.seconds();
   }
 
   std::unique_ptr<LinearSolver> another() const override {
-    return make_klu_solver(common_.ordering == 0 ? KluOrdering::amd : KluOrdering::colamd);
+    return make_klu_solver(common_.ordering == 0 ? KluOrdering::amd : KluOrdering::colamd, options_);
   }
   const LinearSolverStats& stats() const override { return stats_; }
   std::string name() const override {
@@ -98,6 +112,8 @@ class KluSolver final : public LinearSolver {
     throw SolverError(s.str());
   }
 
+  DirectSolveOptions options_;
+  details::CheckedSolve check_;
   klu_common common_{};
   klu_symbolic* symbolic_ = nullptr;
   klu_numeric* numeric_ = nullptr;
@@ -107,8 +123,8 @@ class KluSolver final : public LinearSolver {
 
 }  // namespace
 
-std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering) {
-  return std::make_unique<KluSolver>(ordering);
+std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering, const DirectSolveOptions& options) {
+  return std::make_unique<KluSolver>(ordering, options);
 }
 
 }  // namespace bbfem

@@ -3,6 +3,20 @@
 // analyse a pattern once, factor (or refactor, or set up a preconditioner
 // for) values, solve. Direct and iterative solvers implement the same
 // interface; this build ships KLU and CHOLMOD.
+//
+// Direct solves check themselves (lib/linalg/details/checked_solve.hpp):
+// after a solve of A x = b the normwise backward error
+//   eta = ||b - A x||_inf / (||A||_inf ||x||_inf + ||b||_inf)
+// (Rigal and Gaches 1967; Higham, Accuracy and Stability of Numerical
+// Algorithms, 2nd ed., Thm 7.1: the smallest relative perturbation of A and
+// b that x solves exactly) is computed with one product by the matrix the
+// solver factored, and when it is above DirectSolveOptions::
+// backward_error_bound, x is refined, x += A^{-1} (b - A x), while eta
+// keeps falling. Each factorization that sets a new low of the cheap pivot
+// ratio (the first one included) also gets a 1-norm condition estimate
+// kappa_1(A) = ||A||_1 ||A^{-1}||_1 (Hager 1984, Higham 1988). The forward
+// error of x is then bounded by about kappa_1 * max(eta, eps)
+// (forward_error_bound).
 #pragma once
 
 #include <bbfem/linalg/sparse_matrix.hpp>
@@ -34,9 +48,46 @@ struct LinearSolverStats {
   long iterations = 0;       // total iterations of an iterative solver (0 for direct ones)
   int last_iterations = 0;   // of the latest solve
   long factor_nonzeros = 0;  // L + U (+ off-diagonal blocks) of the last factorization
-  double rcond = 0;          // reciprocal condition estimate of the last factorization
+  /// Cheap reciprocal condition estimate of the last factorization: KLU's
+  /// min |u_ii| / max |u_ii|, CHOLMOD's (min l_ii / max l_ii)^2. Often
+  /// orders of magnitude above 1 / condition_estimate.
+  double rcond = 0;
   long fallbacks = 0;  // factorizations an LU did because Cholesky failed
   double seconds_analysis = 0, seconds_factorization = 0, seconds_solve = 0;
+
+  // Accuracy of a direct solver's solves (see the file comment).
+  long checked_solves = 0;        // solves whose backward error was computed
+  long refined_solves = 0;        // of them, those above the bound before refinement
+  long refinements = 0;           // refinement steps over all solves
+  double max_backward_error = 0;  // largest eta of a checked solve, after refinement
+  /// Largest 1-norm condition estimate kappa_1(A) over the factorizations
+  /// that had one (0: none yet), and how many had one.
+  double condition_estimate = 0;
+  int condition_estimates = 0;
+  double seconds_checks = 0;  // residual products, refinements and condition estimates
+};
+
+/// The bound on the relative forward error ||x - x_exact|| / ||x|| (1-norm
+/// or inf-norm) that the stats imply, kappa_1 * max(eta_max, eps), Higham's
+/// Eq. 7.8 to first order; 0 before any condition estimate. Above 1 the
+/// solutions may have no correct digit; -log10 of it is the number of
+/// digits that are guaranteed.
+double forward_error_bound(const LinearSolverStats& stats);
+
+/// Settings of the self-check of a direct solver's solves.
+struct DirectSolveOptions {
+  /// Refine a solve whose normwise backward error is above this. A
+  /// backward-stable factorization gives a few eps (2e-17 to 2e-16
+  /// measured on P2 stiffness and effective matrices with KLU and CHOLMOD);
+  /// 1e-14 (about 45 eps) flags pivot growth (a refactorization on a stale
+  /// pivot order, a nearly indefinite Cholesky) that costs digits.
+  double backward_error_bound = 1e-14;
+  /// At most this many refinement steps per solve (0: check, never refine);
+  /// refinement also stops when eta has not halved (as LAPACK's dgerfs).
+  int max_refinements = 5;
+  /// Compute the backward error of every solve (false: no check, no
+  /// refinement, no copy of the matrix; the condition estimate stays).
+  bool check_solves = true;
 };
 
 class LinearSolver {
@@ -72,15 +123,18 @@ class LinearSolver {
 
 enum class KluOrdering { amd, colamd };
 
-/// KLU (SuiteSparse): BTF + fill-reducing ordering + left-looking LU.
-std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering = KluOrdering::amd);
+/// KLU (SuiteSparse): BTF + fill-reducing ordering + left-looking LU; its
+/// condition estimate is klu_condest.
+std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering = KluOrdering::amd,
+                                              const DirectSolveOptions& options = {});
 
 /// CHOLMOD (SuiteSparse): supernodal LL^T on CHOLMOD's default ordering
 /// (AMD, or METIS/NESDIS when it fills less), for symmetric matrices. Falls
 /// back to KLU (on the same pattern) for every factorization when analysed
 /// with properties.symmetric == false, and for one factorization (counted
 /// in stats().fallbacks) when CHOLMOD finds the matrix not positive
-/// definite; the next factor() tries Cholesky again.
-std::unique_ptr<LinearSolver> make_cholmod_solver();
+/// definite; the next factor() tries Cholesky again. The condition
+/// estimate is Hager's 1-norm estimator on the Cholesky solves.
+std::unique_ptr<LinearSolver> make_cholmod_solver(const DirectSolveOptions& options = {});
 
 }  // namespace bbfem
