@@ -18,7 +18,7 @@ namespace {
 TetMesh read_scene_mesh(const Scene& scene, const std::string& out_dir) {
   const MeshSpec& spec = scene.mesh;
   switch (spec.kind) {
-    case MeshSpec::Kind::box: return box_mesh(spec.size, spec.cells, spec.origin);
+    case MeshSpec::Kind::box: return box_mesh(spec.size, spec.cells, spec.origin, spec.split);
     case MeshSpec::Kind::file: return read_mesh(spec.path);
     case MeshSpec::Kind::surface: break;
   }

@@ -110,7 +110,7 @@ int remove_unused_vertices(TetMesh& mesh) {
   return dropped;
 }
 
-TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells, const Vec3& origin) {
+TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells, const Vec3& origin, BoxSplit split) {
   if (cells[0] < 1 || cells[1] < 1 || cells[2] < 1)
     throw InputError("box_mesh: cells must be at least 1 in each direction");
   if (!(size.array() > 0).all() || !size.allFinite())
@@ -124,20 +124,28 @@ TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells, const Vec3& 
         mesh.vertices.push_back(origin + Vec3(size[0] * i / cells[0], size[1] * j / cells[1],
                                               size[2] * k / cells[2]));
   auto id = [&](int i, int j, int k) { return i + nx * (j + ny * k); };
-  // Kuhn split: one tet per ordering of the axes, walking from corner 000 to
-  // corner 111 one axis step at a time.
+  // Kuhn split: one tet per ordering of the axes, walking from the cell's
+  // local corner 000 to 111 one axis step at a time; a mirrored cell maps
+  // local coordinate l to 1 - l along its mirrored axes.
   static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   mesh.tets.reserve(6u * cells[0] * cells[1] * cells[2]);
   for (int k = 0; k < cells[2]; ++k)
     for (int j = 0; j < cells[1]; ++j)
       for (int i = 0; i < cells[0]; ++i)
         for (const auto& p : perms) {
-          int c[3] = {i, j, k};
+          const int cell[3] = {i, j, k};
+          int local[3] = {0, 0, 0};
+          auto vertex = [&] {
+            int c[3];
+            for (int a = 0; a < 3; ++a)
+              c[a] = cell[a] + (split == BoxSplit::mirrored && cell[a] % 2 ? 1 - local[a] : local[a]);
+            return id(c[0], c[1], c[2]);
+          };
           Tet t;
-          t[0] = id(c[0], c[1], c[2]);
+          t[0] = vertex();
           for (int s = 0; s < 3; ++s) {
-            ++c[p[s]];
-            t[s + 1] = id(c[0], c[1], c[2]);
+            ++local[p[s]];
+            t[s + 1] = vertex();
           }
           if (signed_volume(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]],
                             mesh.vertices[t[3]]) < 0)

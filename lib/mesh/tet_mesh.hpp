@@ -42,12 +42,27 @@ void validate_mesh(const TetMesh& mesh, const std::string& source);
 /// many were dropped.
 int remove_unused_vertices(TetMesh& mesh);
 
+/// How box_mesh cuts each cell into 6 tets along one of its diagonals.
+enum class BoxSplit {
+  /// The Kuhn/Freudenthal split, the same in every cell, along the diagonal
+  /// from the cell's (min x, min y, min z) corner to its opposite one. The
+  /// mesh has no mirror symmetry: on a slender clamped bar the clamp's
+  /// Poisson restraint then couples axial load into bending (README,
+  /// "Accuracy of the linear solves").
+  kuhn,
+  /// The Kuhn split mirrored in every other cell along each axis (cell
+  /// (i, j, k) reflected in x when i is odd, in y when j is odd, in z when k
+  /// is odd): neighbouring cells still share their face triangulations,
+  /// and with an even number of cells along an axis the mesh is symmetric
+  /// under the reflection about the box's mid-plane across that axis.
+  mirrored
+};
+
 /// Axis-aligned box [origin, origin + size] cut into cells[0] x cells[1] x
-/// cells[2] hexahedra, each split into 6 positively oriented tets along its
-/// main diagonal (Kuhn/Freudenthal split: the same in every cell, so the
-/// faces of neighbouring cells match). Vertex (i, j, k) has index
+/// cells[2] hexahedra, each split into 6 positively oriented tets along a
+/// diagonal (see BoxSplit). Vertex (i, j, k) has index
 /// i + (cells[0]+1) * (j + (cells[1]+1) * k).
-TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells,
-                 const Vec3& origin = Vec3::Zero());
+TetMesh box_mesh(const Vec3& size, const std::array<int, 3>& cells, const Vec3& origin = Vec3::Zero(),
+                 BoxSplit split = BoxSplit::kuhn);
 
 }  // namespace bbfem

@@ -52,6 +52,7 @@ const NameTable<IntegratorSpec::LinearSolver> kLinearSolvers = {
     {"klu", IntegratorSpec::LinearSolver::klu},
     {"cholmod", IntegratorSpec::LinearSolver::cholmod},
     {"full2n", IntegratorSpec::LinearSolver::full2n}};
+const NameTable<BoxSplit> kBoxSplits = {{"kuhn", BoxSplit::kuhn}, {"mirrored", BoxSplit::mirrored}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
 
@@ -308,9 +309,10 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
   if (r.has("box")) {
     m.kind = MeshSpec::Kind::box;
     const Reader b = r.object("box");
-    b.allow_only({"size", "cells", "origin"});
+    b.allow_only({"size", "cells", "origin", "split"});
     b.vec3("size", m.size, positive);
     b.vec3("origin", m.origin);
+    b.choice("split", m.split, kBoxSplits);
     if (b.has("cells")) {
       const json& v = b["cells"];
       const Where at = b.at().key("cells");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <bbfem/fem/model_spec.hpp>
+#include <bbfem/mesh/tet_mesh.hpp>
 
 #include <Eigen/Core>
 
@@ -19,6 +20,7 @@ struct MeshSpec {
   Eigen::Vector3d size = Eigen::Vector3d(1, 0.1, 0.1);
   std::array<int, 3> cells = {20, 2, 2};
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  BoxSplit split = BoxSplit::kuhn;  // box.split: "kuhn" | "mirrored"
   // file or surface: absolute, or relative to the working directory (already
   // resolved against the scene file's folder by the parser)
   std::string path;
