@@ -4,6 +4,10 @@
 // values, its LU fallback for an indefinite matrix (counted, and Cholesky
 // again at the next factorization) and its LU route for unsymmetric ones;
 // and CSC products (the scatter A x, the gather A^T x) against dense ones.
+// The self-check of direct solves: refinement engages after a refactorization
+// on a stale pivot order and restores the backward error; the condition
+// estimates against the exact kappa_1 of dense matrices; when estimates are
+// made.
 #include "test_support.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
@@ -14,6 +18,8 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -199,6 +205,169 @@ TEST(LinearSolver, CholmodRefusesFactorBeforeAnalyze) {
   EXPECT_THROW(cholmod->factor(A), std::logic_error);
   Eigen::VectorXd b = Eigen::VectorXd::Ones(A.n);
   EXPECT_THROW(cholmod->solve(b), std::logic_error);
+}
+
+
+/// The normwise backward error ||b - A x||_inf / (||A||_inf ||x||_inf +
+/// ||b||_inf), computed densely.
+double backward_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
+  const double norm_A = A.cwiseAbs().rowwise().sum().maxCoeff();
+  return (b - A * x).lpNorm<Eigen::Infinity>() /
+         (norm_A * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
+}
+
+/// The tridiagonal n x n matrix with `diagonal` (the first entry replaced
+/// by `first`), `coupling` between unknowns 0 and 1 and 1 between the
+/// others, in CSC.
+CscMatrix tridiagonal(int n, double diagonal, double first, double coupling) {
+  CscMatrix A;
+  A.n = n;
+  A.col_start.push_back(0);
+  for (int c = 0; c < n; ++c) {
+    for (int r = std::max(0, c - 1); r <= std::min(n - 1, c + 1); ++r) {
+      A.row_index.push_back(r);
+      A.values.push_back(r == c ? (c == 0 ? first : diagonal) : std::min(r, c) == 0 ? coupling : 1.0);
+    }
+    A.col_start.push_back(A.nonzeros());
+  }
+  return A;
+}
+
+TEST(DirectSolveCheck, RefinementRestoresTheBackwardErrorAfterAStalePivotOrder) {
+  // KLU factors the diagonally dominant A1 with diagonal pivots; A2 has the
+  // same pattern but a first diagonal entry of 1e-4 next to a coupling of
+  // 10, which its own factorization would not pivot on. Refactoring A2 on
+  // A1's pivot order keeps that pivot (the pivot ratio, 1e-10, is above the
+  // refresh limit) and grows the next one to -1e6: eta of order 1e4 eps. A2
+  // itself is well conditioned, so the refined solution is accurate.
+  const int n = 20;
+  const CscMatrix A1 = tridiagonal(n, 100, 100, 10), A2 = tridiagonal(n, 10, 1e-4, 10);
+  const Eigen::VectorXd b = bbfem_test::random_vector(n, 6);
+  const Eigen::MatrixXd dense = A2.to_dense();
+  const Eigen::VectorXd exact = dense.partialPivLu().solve(b);
+  DirectSolveOptions unrefined;
+  unrefined.max_refinements = 0;
+  auto plain = make_klu_solver(KluOrdering::amd, unrefined);
+  auto refined = make_klu_solver();
+  for (LinearSolver* s : {plain.get(), refined.get()}) {
+    s->analyze(A1);
+    s->factor(A1);
+    s->factor(A2);
+    ASSERT_EQ(s->stats().refactorizations, 1) << "the test needs the stale pivot order";
+  }
+  const Eigen::VectorXd x_plain = solved(*plain, b), x_refined = solved(*refined, b);
+  const double eta_plain = backward_error(dense, x_plain, b), eta_refined = backward_error(dense, x_refined, b);
+  std::printf("stale pivots: eta %.2e unrefined, %.2e after %ld refinement(s); error %.2e -> %.2e\n", eta_plain,
+              eta_refined, refined->stats().refinements, relative(x_plain, exact), relative(x_refined, exact));
+  const double bound = DirectSolveOptions{}.backward_error_bound;
+  EXPECT_GT(eta_plain, 10 * bound);
+  EXPECT_LT(eta_refined, bound);
+  EXPECT_LT(relative(x_refined, exact), 1e-14);
+  EXPECT_LT(relative(x_refined, exact), 1e-2 * relative(x_plain, exact));
+  // The solvers' own account: what they measured matches the dense one.
+  EXPECT_EQ(plain->stats().checked_solves, 1);
+  EXPECT_EQ(plain->stats().refined_solves, 1);
+  EXPECT_EQ(plain->stats().refinements, 0);
+  EXPECT_NEAR(plain->stats().max_backward_error, eta_plain, 0.1 * eta_plain);
+  EXPECT_EQ(refined->stats().refined_solves, 1);
+  EXPECT_GE(refined->stats().refinements, 1);
+  EXPECT_LE(refined->stats().refinements, DirectSolveOptions{}.max_refinements);
+  EXPECT_LT(refined->stats().max_backward_error, bound);
+}
+
+TEST(DirectSolveCheck, WellPivotedSolvesAreCheckedAndNotRefined) {
+  ClampedBox box(4);
+  const CscMatrix A = box.effective(1e-2);
+  const Eigen::VectorXd b = bbfem_test::random_vector(A.n, 7);
+  auto cholmod = make_cholmod_solver();
+  auto klu = make_klu_solver();
+  DirectSolveOptions off;
+  off.check_solves = false;
+  auto unchecked = make_klu_solver(KluOrdering::amd, off);
+  for (LinearSolver* s : {cholmod.get(), klu.get(), unchecked.get()}) {
+    s->analyze(A, symmetric());
+    s->factor(A);
+    for (int k = 0; k < 3; ++k) solved(*s, b);
+  }
+  const Eigen::MatrixXd dense = A.to_dense();
+  for (LinearSolver* s : {cholmod.get(), klu.get()}) {
+    SCOPED_TRACE(s->name());
+    const LinearSolverStats& st = s->stats();
+    EXPECT_EQ(st.checked_solves, 3);
+    EXPECT_EQ(st.refined_solves, 0);
+    EXPECT_EQ(st.refinements, 0);
+    EXPECT_GT(st.max_backward_error, 0);
+    EXPECT_LT(st.max_backward_error, 1e-15);
+    EXPECT_NEAR(st.max_backward_error, backward_error(dense, solved(*s, b), b), 0.5 * st.max_backward_error);
+  }
+  EXPECT_EQ(unchecked->stats().checked_solves, 0);
+  EXPECT_EQ(unchecked->stats().max_backward_error, 0);
+  EXPECT_EQ(unchecked->stats().condition_estimates, 1);  // the estimate does not need the check
+}
+
+TEST(DirectSolveCheck, ConditionEstimatesAreWithinAFactorOfTheExactOne) {
+  // kappa_1 = ||A||_1 ||A^{-1}||_1 from a dense inverse, for a well and an
+  // ill conditioned effective matrix (h = 1e-3 and the stiffness itself,
+  // h -> infinity) and an unsymmetric one. Hager's estimate is a lower
+  // bound (up to round-off) and, in practice, within a factor of 3.
+  ClampedBox box(4);
+  CscMatrix unsymmetric = box.effective(1e-2);
+  for (int col = 0; col < unsymmetric.n; ++col)
+    for (int k = unsymmetric.col_start[col]; k < unsymmetric.col_start[col + 1]; ++k)
+      if (unsymmetric.row_index[k] > col) unsymmetric.values[k] *= 1.3;
+  struct Case {
+    const char* name;
+    CscMatrix A;
+    bool symmetric;
+  };
+  const Case cases[] = {{"M + h^2 K, h = 1e-3", box.effective(1e-3), true},
+                        {"K", box.tangent(), true},
+                        {"unsymmetric", unsymmetric, false}};
+  for (const Case& c : cases) {
+    const Eigen::MatrixXd dense = c.A.to_dense();
+    const double exact =
+        dense.cwiseAbs().colwise().sum().maxCoeff() * dense.inverse().cwiseAbs().colwise().sum().maxCoeff();
+    MatrixProperties properties;
+    properties.symmetric = c.symmetric;
+    auto klu = make_klu_solver();
+    auto cholmod = make_cholmod_solver();
+    for (LinearSolver* s : {klu.get(), cholmod.get()}) {
+      s->analyze(c.A, properties);
+      s->factor(c.A);
+      const double estimate = s->stats().condition_estimate;
+      std::printf("%-22s %-28s kappa_1 %.4e, estimate %.4e (ratio %.3f), cheap 1/rcond %.3e\n", c.name,
+                  s->name().c_str(), exact, estimate, estimate / exact, 1 / s->stats().rcond);
+      EXPECT_EQ(s->stats().condition_estimates, 1);
+      EXPECT_LE(estimate, exact * (1 + 1e-6)) << c.name << ", " << s->name();
+      EXPECT_GE(estimate, exact / 3) << c.name << ", " << s->name();
+    }
+  }
+}
+
+TEST(DirectSolveCheck, ConditionIsEstimatedAtNewLowsOfThePivotRatio) {
+  ClampedBox box(2);
+  const CscMatrix A = box.effective(1e-3), worse = box.effective(1.0);
+  auto cholmod = make_cholmod_solver();
+  cholmod->analyze(A, symmetric());
+  for (int k = 0; k < 3; ++k) cholmod->factor(A);  // the same pivots: one estimate
+  EXPECT_EQ(cholmod->stats().condition_estimates, 1);
+  const double first = cholmod->stats().condition_estimate;
+  cholmod->factor(worse);  // pivot ratio far lower: a new estimate, the larger one kept
+  EXPECT_EQ(cholmod->stats().condition_estimates, 2);
+  EXPECT_GT(cholmod->stats().condition_estimate, 100 * first);
+  cholmod->factor(A);
+  EXPECT_EQ(cholmod->stats().condition_estimates, 2);
+  EXPECT_GT(cholmod->stats().condition_estimate, 100 * first);  // the worst one stays
+}
+
+TEST(DirectSolveCheck, ForwardErrorBoundIsConditionTimesBackwardError) {
+  LinearSolverStats s;
+  EXPECT_EQ(forward_error_bound(s), 0);  // no estimate yet
+  s.condition_estimate = 1e10;
+  s.max_backward_error = 1e-18;  // below eps: eps counts
+  EXPECT_DOUBLE_EQ(forward_error_bound(s), 1e10 * std::numeric_limits<double>::epsilon());
+  s.max_backward_error = 1e-12;
+  EXPECT_DOUBLE_EQ(forward_error_bound(s), 1e-2);
 }
 
 }  // namespace
