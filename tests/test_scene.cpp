@@ -85,6 +85,7 @@ TEST(Scene, AbsentKeysKeepTheDefaults) {
   EXPECT_EQ(s.mesh.size, Eigen::Vector3d(1, 0.1, 0.1));
   EXPECT_EQ(s.mesh.cells, (std::array<int, 3>{20, 2, 2}));
   EXPECT_EQ(s.mesh.origin, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.mesh.split, BoxSplit::kuhn);  // README
   EXPECT_EQ(s.degree, 2);  // README
   EXPECT_EQ(s.material.model, MaterialSpec::Model::linear);
   EXPECT_EQ(s.material.young, 1e6);
@@ -205,6 +206,11 @@ TEST(Scene, LinearSolverOfEveryMethod) {
     EXPECT_EQ(solver_of(m + R"(, "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
     EXPECT_EQ(solver_of(m + R"(, "linear_solver": "cholmod"})"), IntegratorSpec::LinearSolver::cholmod);
   }
+}
+
+TEST(Scene, BoxSplitParses) {
+  EXPECT_EQ(parse_scene(R"({"mesh": {"box": {"split": "mirrored"}}})", "a.json", "").mesh.split, BoxSplit::mirrored);
+  EXPECT_EQ(parse_scene(R"({"mesh": {"box": {"split": "kuhn"}}})", "a.json", "").mesh.split, BoxSplit::kuhn);
 }
 
 TEST(Scene, RelativeMeshPathsResolveAgainstTheSceneFolder) {
@@ -350,7 +356,9 @@ const Malformed kMalformed[] = {
     {"mesh_two", R"({"mesh": {"box": {}, "file": "a.msh"}})", R"(mesh: expected exactly one of "box", "file", "surface")"},
     {"mesh_unknown_key", R"({"mesh": {"box": {}, "refine": 2}})", "mesh.refine: unknown key (expected one of box, file"},
     {"box_unknown_key", R"({"mesh": {"box": {"sizes": [1, 1, 1]}}})",
-     "mesh.box.sizes: unknown key (expected one of size, cells, origin)"},
+     "mesh.box.sizes: unknown key (expected one of size, cells, origin, split)"},
+    {"box_split_unknown", R"({"mesh": {"box": {"split": "diagonal"}}})",
+     R"(mesh.box.split: must be one of "kuhn", "mirrored", got string "diagonal")"},
     {"box_size_length", R"({"mesh": {"box": {"size": [1, 1]}}})",
      "mesh.box.size: expected an array of 3 numbers, got an array of 2 elements"},
     {"box_size_zero", R"({"mesh": {"box": {"size": [1, 0, 1]}}})", "mesh.box.size[1]: must be > 0, got 0"},
