@@ -17,7 +17,11 @@
 // Arguments: (method: 0 IDA, 1 ARKODE; linear solver: 0 condensed with KLU
 // (the default), 1 full2n, 2 condensed with CHOLMOD (make_cholmod_solver)).
 // Environment: BENCH_NEWTON_END (end time, 0.005 by default),
-// BENCH_NEWTON_ORDERING=colamd (KLU's ordering; AMD by default).
+// BENCH_NEWTON_ORDERING=colamd (KLU's ordering; AMD by default),
+// BENCH_NEWTON_CHECK=0 (no backward-error check of the solves) or =all
+// (every solve checked; by default the first after each factorization and
+// every 8th): the condensed runs' check_ms_per_newton counter is what the
+// checks and condition estimates cost.
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/integrators/arkode_integrator.hpp>
@@ -60,9 +64,13 @@ KluOrdering ordering() {
 
 /// The condensed path's solver: KLU (nullptr, the default) or CHOLMOD.
 std::unique_ptr<LinearSolver> solver(bool cholmod, const LinearSolver** watch) {
+  DirectSolveOptions options;
+  const char* check = std::getenv("BENCH_NEWTON_CHECK");
+  options.check_solves = !(check && std::string(check) == "0");
+  if (check && std::string(check) == "all") options.check_every = 1;
   std::unique_ptr<LinearSolver> s;
-  if (cholmod) s = make_cholmod_solver();
-  else s = make_klu_solver(ordering());
+  if (cholmod) s = make_cholmod_solver(options);
+  else s = make_klu_solver(ordering(), options);
   *watch = s.get();
   return s;
 }
@@ -105,6 +113,8 @@ void newton(benchmark::State& state) {
     state.counters["fresh_factorizations"] = ls.factorizations;
     state.counters["factor_nnz"] = static_cast<double>(ls.factor_nonzeros);
     state.counters["fallbacks"] = static_cast<double>(ls.fallbacks);
+    state.counters["check_ms_per_newton"] = ls.seconds_checks * per;
+    state.counters["checked_solves"] = static_cast<double>(ls.checked_solves);
   }
   state.counters["newton"] = static_cast<double>(s.newton_iterations);
   state.counters["setups"] = static_cast<double>(s.linear_setups);

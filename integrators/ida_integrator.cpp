@@ -8,6 +8,7 @@
 #include <ida/ida_ls.h>
 #include <sunnonlinsol/sunnonlinsol_newton.h>
 
+#include <limits>
 #include <optional>
 
 namespace bbfem {
@@ -232,6 +233,20 @@ const LinearSolver* IdaIntegrator::linear_solver() const {
 }
 
 const IdaOptions& IdaIntegrator::options() const { return impl_->options; }
+
+double IdaIntegrator::residual_norm() {
+  Impl& m = *impl_;
+  long steps = 0;
+  if (!m.mem || IDAGetNumSteps(m.mem.get(), &steps) != IDA_SUCCESS || steps == 0)
+    return std::numeric_limits<double>::quiet_NaN();
+  const double t = m.current_time();
+  Vector y = make_vector(2 * m.n, m.context.get()), yp = make_vector(2 * m.n, m.context.get());
+  check(IDAGetDky(m.mem.get(), t, 0, y.get()), "IDAGetDky");
+  check(IDAGetDky(m.mem.get(), t, 1, yp.get()), "IDAGetDky");
+  Eigen::VectorXd r(2 * m.n);
+  m.residual(N_VGetArrayPointer(y.get()), N_VGetArrayPointer(yp.get()), r.data());
+  return r.tail(m.n).norm();
+}
 
 Eigen::VectorXd IdaIntegrator::residual(double, const Eigen::VectorXd& y, const Eigen::VectorXd& yp) {
   impl_->require_size(y, "residual");

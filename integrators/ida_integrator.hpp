@@ -105,6 +105,9 @@ class IdaIntegrator final : public TimeIntegrator {
   /// The solver of the condensed effective matrix; null with full2n.
   const LinearSolver* linear_solver() const override;
   const IdaOptions& options() const;
+  /// The force part of F(t_n, y_n, y'_n) at IDA's current time t_n (the
+  /// last accepted step), y and y' from its history (IDAGetDky).
+  double residual_norm() override;
 
   /// Diagnostics through the code of the IDA callbacks (for tests): the
   /// residual F(t, y, y'), a dense copy of the Newton matrix

@@ -4,6 +4,7 @@
 #include <bbfem/util/timer.hpp>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace bbfem {
@@ -135,11 +136,25 @@ void ImplicitEuler::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double 
   stats_.last_residuals = std::move(result.residuals);
   const Eigen::VectorXd u_new = u + h * w;
   if (!u_new.allFinite() || !w.allFinite()) throw StateError("the state is not finite");
+  last_step_.v_start = v;
+  last_step_.h = h;
   u = u_new;
   v = w;
+  last_step_.u = u;
+  last_step_.v = v;
   ++stats_.steps;
   stats_.iterations_per_step.push_back(result.iterations);
   if (system_.has_damping()) dissipated_ += h * system_.dissipation_power(u, v);
+}
+
+double ImplicitEuler::residual_norm() {
+  if (last_step_.h == 0) return std::numeric_limits<double>::quiet_NaN();
+  const auto& [u, v, v_start, h] = last_step_;
+  Eigen::VectorXd r, f, d;
+  system_.mass().multiply((v - v_start) / h, r);
+  system_.internal_force(u, f);
+  system_.damping_force(u, v, d);
+  return (r + d + f - system_.external_force()).norm();
 }
 
 void ImplicitEuler::method_summary(IntegratorSummary& s) const {

@@ -68,6 +68,10 @@ class ImplicitEuler final : public FixedStepIntegrator {
   const ImplicitEulerStats& stats() const { return stats_; }
   const ImplicitEulerOptions& options() const { return options_; }
   const LinearSolver* linear_solver() const override { return solver_.get(); }
+  /// ||M (v+ - v) / h + D(u+) v+ + f(u+) - f_ext|| of the last accepted
+  /// step: the final Newton residual over h (full Newton), or how far the
+  /// linearized step is from the backward Euler equations.
+  double residual_norm() override;
 
  private:
   class StepProblem;
@@ -81,6 +85,10 @@ class ImplicitEuler final : public FixedStepIntegrator {
   std::unique_ptr<StepProblem> problem_;
   ImplicitEulerStats stats_;
   double dissipated_ = 0;
+  struct {
+    Eigen::VectorXd u, v, v_start;  // u+, v+ and the step's initial v
+    double h = 0;                   // 0: no step yet
+  } last_step_;
 };
 
 }  // namespace bbfem

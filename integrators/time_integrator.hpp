@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -89,6 +90,16 @@ class TimeIntegrator {
   /// The bbfem solver of the effective matrix (for its statistics), or
   /// null when SUNDIALS' own solver does the Newton solves (full2n).
   virtual const LinearSolver* linear_solver() const = 0;
+
+  /// ||M a + D v + f(u) - f_ext||_2 [N] at the end of the last step the
+  /// method accepted, with the method's own acceleration there: how well
+  /// its last nonlinear solve satisfied the equations of motion (implicit
+  /// Euler: a = (v+ - v) / h, the Newton residual over h; IDA: the
+  /// corrector's y' at its current time). NaN when the method has no such
+  /// residual (ARKODE: an ODE method, whose stage equations it does not
+  /// expose) or has taken no step. Evaluates the forces once (counted by
+  /// the system): call it after the run, not between steps.
+  virtual double residual_norm() { return std::numeric_limits<double>::quiet_NaN(); }
 
   /// A method's state beyond (t, u, v) that a checkpoint must keep for a
   /// bitwise continuation (empty for implicit Euler, IDA and ARKODE: the

@@ -273,6 +273,14 @@ TEST(DirectSolveCheck, RefinementRestoresTheBackwardErrorAfterAStalePivotOrder) 
   EXPECT_GE(refined->stats().refinements, 1);
   EXPECT_LE(refined->stats().refinements, DirectSolveOptions{}.max_refinements);
   EXPECT_LT(refined->stats().max_backward_error, bound);
+  // A factor that needed refinement gets every later solve checked (and
+  // refined), until the next factorization.
+  for (int k = 0; k < 3; ++k) EXPECT_LT(backward_error(dense, solved(*refined, b), b), bound);
+  EXPECT_EQ(refined->stats().checked_solves, 4);
+  EXPECT_EQ(refined->stats().refined_solves, 4);
+  refined->factor(A1);
+  for (int k = 0; k < 3; ++k) solved(*refined, b);
+  EXPECT_EQ(refined->stats().checked_solves, 5);
 }
 
 TEST(DirectSolveCheck, WellPivotedSolvesAreCheckedAndNotRefined) {
@@ -284,21 +292,27 @@ TEST(DirectSolveCheck, WellPivotedSolvesAreCheckedAndNotRefined) {
   DirectSolveOptions off;
   off.check_solves = false;
   auto unchecked = make_klu_solver(KluOrdering::amd, off);
-  for (LinearSolver* s : {cholmod.get(), klu.get(), unchecked.get()}) {
+  DirectSolveOptions every;
+  every.check_every = 1;
+  auto klu_every = make_klu_solver(KluOrdering::amd, every);
+  for (LinearSolver* s : {cholmod.get(), klu.get(), unchecked.get(), klu_every.get()}) {
     s->analyze(A, symmetric());
     s->factor(A);
-    for (int k = 0; k < 3; ++k) solved(*s, b);
+    for (int k = 0; k < 10; ++k) solved(*s, b);
   }
+  EXPECT_EQ(klu_every->stats().checked_solves, 10);
   const Eigen::MatrixXd dense = A.to_dense();
   for (LinearSolver* s : {cholmod.get(), klu.get()}) {
     SCOPED_TRACE(s->name());
     const LinearSolverStats& st = s->stats();
-    EXPECT_EQ(st.checked_solves, 3);
+    EXPECT_EQ(st.checked_solves, 2);  // the 1st and the 9th after the factorization
     EXPECT_EQ(st.refined_solves, 0);
     EXPECT_EQ(st.refinements, 0);
     EXPECT_GT(st.max_backward_error, 0);
     EXPECT_LT(st.max_backward_error, 1e-15);
+    s->factor(A);  // a new factor: its first solve is checked
     EXPECT_NEAR(st.max_backward_error, backward_error(dense, solved(*s, b), b), 0.5 * st.max_backward_error);
+    EXPECT_EQ(st.checked_solves, 3);
   }
   EXPECT_EQ(unchecked->stats().checked_solves, 0);
   EXPECT_EQ(unchecked->stats().max_backward_error, 0);

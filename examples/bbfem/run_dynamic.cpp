@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -124,6 +125,12 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   counters["rotation_updates"] = mc.rotation_updates;
   counters["svd_fallbacks"] = mc.svd_fallbacks;
   counters["singular_rotations"] = mc.singular_rotations;
+  // After the counters: its force evaluation is not the run's.
+  double residual_norm = std::numeric_limits<double>::quiet_NaN();  // null in stats.json
+  try {
+    residual_norm = stepper->residual_norm();
+  } catch (const std::exception&) {  // a state the forces cannot be evaluated at: no residual
+  }
   nlohmann::json settings = integrator_settings(options, *stepper);
   settings["degree"] = model.degree();
   settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";
@@ -151,9 +158,11 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
         {"output", out.seconds()},
         {"total", problem.seconds_setup + total.seconds()}}},
       {"end_time", state.t},
+      {"residual_norm", residual_norm},
       {"completed", failure.empty()}};
   if (!failure.empty()) stats["error"] = failure;
   out.write_stats(stats);
+  if (stepper->linear_solver()) warn_about_accuracy(*stepper->linear_solver(), std::cerr);
   if (!failure.empty()) {
     std::ostringstream s;
     s << stepper->method() << ": " << failure << " at t = " << state.t << " after " << st.steps

@@ -5,7 +5,8 @@
 // interface; this build ships KLU and CHOLMOD.
 //
 // Direct solves check themselves (lib/linalg/details/checked_solve.hpp):
-// after a solve of A x = b the normwise backward error
+// after a solve of A x = b (the first after each factorization and every
+// 8th, see DirectSolveOptions::check_every) the normwise backward error
 //   eta = ||b - A x||_inf / (||A||_inf ||x||_inf + ||b||_inf)
 // (Rigal and Gaches 1967; Higham, Accuracy and Stability of Numerical
 // Algorithms, 2nd ed., Thm 7.1: the smallest relative perturbation of A and
@@ -85,8 +86,16 @@ struct DirectSolveOptions {
   /// At most this many refinement steps per solve (0: check, never refine);
   /// refinement also stops when eta has not halved (as LAPACK's dgerfs).
   int max_refinements = 5;
-  /// Compute the backward error of every solve (false: no check, no
-  /// refinement, no copy of the matrix; the condition estimate stays).
+  /// Check the first solve after each factorization and then every
+  /// check_every-th one; once a check finds eta above the bound, every
+  /// solve until the next factorization. The backward error of a solve is
+  /// bounded through the factor's growth, the same for every right-hand
+  /// side, so the first solve of a factor samples it; checking every solve
+  /// cost 7-15 % of a CHOLMOD IDA run (README, "Accuracy of the linear
+  /// solves"). 1: every solve.
+  int check_every = 8;
+  /// false: no check, no refinement, no copy of the matrix (the condition
+  /// estimate stays).
   bool check_solves = true;
 };
 

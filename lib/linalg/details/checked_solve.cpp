@@ -41,6 +41,8 @@ bool CheckedSolve::factored(const CscMatrix& A, double cheap_rcond) {
   inf_norm_ = A.n ? rows.maxCoeff() : 0;
   one_norm_ = A.n ? columns.maxCoeff() : 0;
   if (options_.check_solves) A_.values = A.values;
+  solves_since_factor_ = 0;
+  refine_all_ = false;
   const bool estimate = estimated_rcond_ == 0 || cheap_rcond < 0.5 * estimated_rcond_;
   if (estimate) estimated_rcond_ = estimated_rcond_ == 0 ? cheap_rcond : std::min(estimated_rcond_, cheap_rcond);
   return estimate;

@@ -22,6 +22,14 @@
 //   of its values (8 bytes per nonzero, a few percent of the factor): the
 //   full matrix for an LU, the upper triangle mirrored for CHOLMOD (which
 //   reads only that one).
+// - Not every solve is checked: the first after each factorization and
+//   every check_every-th (8) after it, all of them once one needed
+//   refinement. The backward error of a solve is bounded through the
+//   growth of the factor (Higham Thm 9.4), whatever the right-hand side, so
+//   the first solve samples it; checking all of IDA's solves cost 7 % of
+//   the wall time and 15 % of the CPU time of bench_newton's CHOLMOD run
+//   (one product with the matrix against CHOLMOD's supernodal solve of
+//   about the same work).
 // - Condition estimates cost a few solves each (4-10): made at the first
 //   factorization and at each one whose cheap pivot-ratio rcond falls below
 //   half of the lowest seen at an estimate, so at most 1 + log2(rcond_first /
@@ -38,6 +46,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 
 namespace bbfem::details {
@@ -61,7 +70,8 @@ class CheckedSolve {
   void record_condition(double kappa, LinearSolverStats& stats) const;
 
   /// Solves A x = b in place with raw(v) (v = A^{-1} v by the factor),
-  /// then checks and refines x as the options say.
+  /// then checks and refines x as the options say (which solves are
+  /// checked: DirectSolveOptions::check_every).
   template <typename Raw>
   void solve(Eigen::VectorXd& b, Raw&& raw, LinearSolverStats& stats);
 
@@ -74,6 +84,8 @@ class CheckedSolve {
   CscMatrix A_;  // the pattern (from analyze) and the values of the last factorization
   double inf_norm_ = 0, one_norm_ = 0;
   double estimated_rcond_ = 0;  // lowest cheap rcond at a condition estimate (0: none yet)
+  long solves_since_factor_ = 0;
+  bool refine_all_ = false;  // a solve of the current factor needed refinement
   Eigen::VectorXd b_, r_, d_, x_;
 };
 
@@ -121,7 +133,10 @@ double estimate_inverse_one_norm(int n, Solve&& solve, SolveTransposed&& solve_t
 
 template <typename Raw>
 void CheckedSolve::solve(Eigen::VectorXd& b, Raw&& raw, LinearSolverStats& stats) {
-  if (!options_.check_solves) {
+  const bool check = options_.check_solves &&
+                     (refine_all_ || solves_since_factor_ % std::max(1, options_.check_every) == 0);
+  ++solves_since_factor_;
+  if (!check) {
     raw(b);
     return;
   }
@@ -130,7 +145,10 @@ void CheckedSolve::solve(Eigen::VectorXd& b, Raw&& raw, LinearSolverStats& stats
   const Timer timer;
   double eta = backward_error(b_, b, r_);
   ++stats.checked_solves;
-  if (eta > options_.backward_error_bound) ++stats.refined_solves;
+  if (eta > options_.backward_error_bound) {
+    ++stats.refined_solves;
+    refine_all_ = true;  // this factor needs it: check every solve until the next one
+  }
   for (int step = 0; step < options_.max_refinements && eta > options_.backward_error_bound; ++step) {
     d_ = r_;
     raw(d_);
