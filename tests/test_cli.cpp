@@ -408,6 +408,7 @@ TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {
   const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
   EXPECT_EQ(stats["completed"], false);
   EXPECT_NE(stats["error"].get<std::string>().find("strain"), std::string::npos);
+  EXPECT_TRUE(stats["residual_norm"].is_number()) << stats["residual_norm"];  // of the last accepted step
   // The rows up to the failure stay, whole: t = 0 and the diverged t = 0.01.
   EXPECT_EQ(Table(slurp(dir_ / "out/energy.csv"), kEnergyHeader).size(), 2u);
   EXPECT_EQ(Table(slurp(dir_ / "out/momentum.csv"), kMomentumHeader).size(), 2u);
@@ -431,6 +432,7 @@ TEST_F(Cli, EnergyGrowthOfAnUndampedRunIsADivergence) {
   const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
   EXPECT_EQ(stats["completed"], false);
   EXPECT_NE(stats["error"].get<std::string>().find("energy"), std::string::npos);
+  EXPECT_TRUE(stats["residual_norm"].is_number()) << stats["residual_norm"];
   const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
   ASSERT_GE(e.size(), 2u);
   EXPECT_LT(e(e.size() - 1, "t"), 5.0);
@@ -528,6 +530,87 @@ TEST_F(Cli, ArkodeRunWritesEveryOutputTimeAndItsCounters) {
   check_sundials_run(dir_ / "out", "arkode");
   const Result bad = bbfem("run scene.json --out bad --set integrator.rtol=1e-30 --set integrator.atol=1e-30");
   check_sundials_failure(bad, dir_ / "bad", "ARKStepEvolve");
+}
+
+// ---- Accuracy of the solves ----
+
+/// The README's needle: 10 x 0.01 x 0.01 m steel, clamped, 10 kN along its
+/// axis on the end face; kappa_1 of its stiffness is about 8e13.
+std::string needle(const std::string& box) {
+  return R"({"mesh": {"box": {"size": [10, 0.01, 0.01], )" + box + R"(}}, "degree": 2,
+    "material": {"model": "linear", "young": 2e11, "poisson": 0.3, "density": 7800},
+    "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "loads": [{"box": {"min": [9.999, -1, -1], "max": [10.001, 1, 1]}, "total_force": [10000, 0, 0]}],
+    "integrator": {"method": "static"},
+    "probes": [{"name": "tip", "point": [10, 0.005, 0.005]}]})";
+}
+
+TEST_F(Cli, IllConditionedStaticSolveWarnsAndReportsItsAccuracy) {
+  write("scene.json", needle(R"("cells": [20, 1, 1])"));
+  const Result r = bbfem("run scene.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("bbfem: warning: the linear solves guarantee only 1 significant digit"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // once
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  const auto& ls = stats["linear_solver"];
+  EXPECT_EQ(ls["checked_solves"], 1);
+  EXPECT_EQ(ls["refinements"], 0);
+  EXPECT_GT(ls["max_backward_error"].get<double>(), 0);
+  EXPECT_LT(ls["max_backward_error"].get<double>(), 1e-15);
+  EXPECT_GT(ls["condition_estimate"].get<double>(), 1e13);
+  EXPECT_EQ(ls["condition_estimates"], 1);
+  EXPECT_GT(ls["forward_error_bound"].get<double>(), 1e-3);
+  EXPECT_GT(stats["residual_norm"].get<double>(), 0);
+  // The mirrored split of 20 x 2 x 2 cells: no lateral displacement.
+  write("mirrored.json", needle(R"("cells": [20, 2, 2], "split": "mirrored")"));
+  ASSERT_EQ(bbfem("run mirrored.json --out mirrored").status, 0);
+  const auto tip = csv_rows(slurp(dir_ / "mirrored/probes.csv")).at(0);
+  const double ux = std::stod(tip[2]), uy = std::stod(tip[3]), uz = std::stod(tip[4]);
+  EXPECT_NEAR(ux, 5e-3, 2.5e-5);  // F L / (E A), 0.2 % stiffer through the clamp
+  EXPECT_LT(std::abs(uy), 1e-5 * ux);
+  EXPECT_LT(std::abs(uz), 1e-5 * ux);
+}
+
+TEST_F(Cli, WellConditionedSolvesDoNotWarn) {
+  const Result r = bbfem("run '" + kScenes + "cantilever_tip_load.json' --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  const auto ls = nlohmann::json::parse(slurp(dir_ / "out/stats.json"))["linear_solver"];
+  EXPECT_LT(ls["forward_error_bound"].get<double>(), 1e-3);
+}
+
+TEST_F(Cli, DynamicRunsReportTheResidualOfTheirLastStep) {
+  // residual_norm = ||M a + D v + f(u) - f_ext|| at the last accepted step,
+  // against the bar's weight m g = 40 kg x 9.81 m/s^2.
+  write("scene.json", sagging_bar("ida"));
+  const double weight = 40 * 9.81;
+  struct Case {
+    std::string integrator;
+    double bound;  // relative to the weight; 0: null (no residual)
+  };
+  const Case cases[] = {{R"({"method": "implicit-euler", "dt": 0.005, "newton": "full", "tol": 1e-10})", 1e-8},
+                        {R"({"method": "implicit-euler", "dt": 0.005})", 1e-2},  // the linearization's error
+                        {R"({"method": "ida", "rtol": 1e-4, "atol": 1e-6})", 1e-3},
+                        {R"({"method": "arkode", "rtol": 1e-4, "atol": 1e-6})", 0}};
+  int k = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.integrator);
+    const std::string out = "out" + std::to_string(k++);
+    const Result r = bbfem("run scene.json --out " + out + " --set time.end=0.03 --set 'integrator=" + c.integrator + "'");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto stats = nlohmann::json::parse(slurp(dir_ / out / "stats.json"));
+    ASSERT_TRUE(stats.contains("residual_norm"));
+    if (c.bound == 0) {
+      EXPECT_TRUE(stats["residual_norm"].is_null()) << stats["residual_norm"];
+      continue;
+    }
+    const double residual = stats["residual_norm"].get<double>();
+    std::printf("%s: residual_norm %.3e N (%.2e of the weight)\n", c.integrator.c_str(), residual,
+                residual / weight);
+    EXPECT_GT(residual, 0);
+    EXPECT_LT(residual, c.bound * weight);
+  }
 }
 
 TEST_F(Cli, CompareSweepsTheThreeIntegratorsAgainstAReference) {
