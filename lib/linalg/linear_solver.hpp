@@ -69,8 +69,10 @@ struct LinearSolverStats {
 };
 
 /// The bound on the relative forward error ||x - x_exact|| / ||x|| (1-norm
-/// or inf-norm) that the stats imply, kappa_1 * max(eta_max, eps), Higham's
-/// Eq. 7.8 to first order; 0 before any condition estimate. Above 1 the
+/// or inf-norm) that the stats imply, kappa_1 * max(eta_max, eps): the
+/// normwise perturbation bound to first order (Higham, Accuracy and
+/// Stability of Numerical Algorithms, ch. 7); 0 before any condition
+/// estimate. Above 1 the
 /// solutions may have no correct digit; -log10 of it is the number of
 /// digits that are guaranteed.
 double forward_error_bound(const LinearSolverStats& stats);

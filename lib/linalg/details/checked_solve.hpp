@@ -12,7 +12,7 @@
 //   of the README, whose eta is 5e-17). eta says whether the solver did its
 //   job; the condition number says what that job is worth.
 // - Refinement in working precision, x += A^{-1} r with r in double (Skeel
-//   1980; Higham Thm 12.3): it restores a backward error of order eps after
+//   1980; Higham ch. 12): it restores a backward error of order eps after
 //   pivot growth, which is the failure a direct solver can have; it cannot
 //   improve the forward error beyond kappa eps (that needs r in higher
 //   precision, and the README's needle shows that the answer does not need
@@ -25,7 +25,7 @@
 // - Not every solve is checked: the first after each factorization and
 //   every check_every-th (8) after it, all of them once one needed
 //   refinement. The backward error of a solve is bounded through the
-//   growth of the factor (Higham Thm 9.4), whatever the right-hand side, so
+//   growth of the factor (|dA| <= gamma_3n |L||U|, Higham ch. 9), whatever the right-hand side, so
 //   the first solve samples it; checking all of IDA's solves cost 7 % of
 //   the wall time and 15 % of the CPU time of bench_newton's CHOLMOD run
 //   (one product with the matrix against CHOLMOD's supernodal solve of
@@ -90,7 +90,7 @@ class CheckedSolve {
 };
 
 /// Hager's estimate of ||A^{-1}||_1 in Higham's form (Higham 1988, ACM TOMS
-/// 14(4), Algorithm 4.1, the algorithm of LAPACK's dlacon): a few solves
+/// 14(4); the algorithm of LAPACK's dlacon): a few solves
 /// with A (solve) and A^T (solve_transposed), both in place; a lower bound
 /// of the true norm, in practice within a factor of 3.
 template <typename Solve, typename SolveTransposed>
