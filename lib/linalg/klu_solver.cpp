@@ -1,3 +1,15 @@
+// KLU (SuiteSparse; Davis and Palamadai Natarajan, ACM TOMS 37(3), 2010):
+// BTF, a fill-reducing ordering (AMD by default: 40 % fewer factor
+// nonzeros than COLAMD on P2 patterns, README "Performance") and a
+// left-looking LU with partial pivoting. factor() refactors on the previous
+// pivot order while KLU's pivot ratio stays above 1e-12, which saves the
+// pivot search; a pivot order gone stale can still grow the factor, which
+// the solves' self-check (details/checked_solve.hpp) finds and refines.
+// The condition estimate is klu_condest (Hager's 1-norm estimator), made
+// when the self-check asks for one.
+//
+// Tested in tests/test_linear_solver.cpp against dense solves and CHOLMOD,
+// and on refinement after a stale pivot order.
 #include <bbfem/linalg/details/checked_solve.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/util/error.hpp>
