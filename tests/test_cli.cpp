@@ -601,6 +601,12 @@ TEST_F(Cli, DynamicRunsReportTheResidualOfTheirLastStep) {
     ASSERT_EQ(r.status, 0) << r.err;
     const auto stats = nlohmann::json::parse(slurp(dir_ / out / "stats.json"));
     ASSERT_TRUE(stats.contains("residual_norm"));
+    const auto& ls = stats["linear_solver"];
+    EXPECT_GT(ls["checked_solves"].get<long>(), 0);
+    EXPECT_LE(ls["checked_solves"].get<long>(), ls["solves"].get<long>());
+    EXPECT_LT(ls["max_backward_error"].get<double>(), 1e-14);
+    EXPECT_GT(ls["condition_estimate"].get<double>(), 1);
+    EXPECT_GE(ls["condition_estimates"].get<int>(), 1);
     if (c.bound == 0) {
       EXPECT_TRUE(stats["residual_norm"].is_null()) << stats["residual_norm"];
       continue;
