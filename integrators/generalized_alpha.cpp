@@ -5,6 +5,7 @@
 #include <bbfem/util/timer.hpp>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace bbfem {
@@ -118,6 +119,7 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
   const Eigen::VectorXd& v_new() const { return v_new_; }
   const Eigen::VectorXd& u_mid() const { return u_mid_; }
   const Eigen::VectorXd& v_mid() const { return v_mid_; }
+  const Eigen::VectorXd& a_mid() const { return a_mid_; }
 
  private:
   // g = M a_mid + D(u_mid) v_mid + f(u_mid) - f_ext, f(u_mid) in f_.
@@ -221,10 +223,22 @@ void GeneralizedAlpha::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, doub
   if (!problem_->u_new().allFinite() || !problem_->v_new().allFinite()) throw StateError("the state is not finite");
   // Booked before u and v change: the midpoint values refer to the step's start.
   if (system_.has_damping()) dissipated_ += h * system_.dissipation_power(problem_->u_mid(), problem_->v_mid());
+  last_u_mid_ = problem_->u_mid();
+  last_v_mid_ = problem_->v_mid();
+  last_a_mid_ = problem_->a_mid();
   u = problem_->u_new();
   v = problem_->v_new();
   a_ = std::move(x);
   ++stats_.steps;
+}
+
+double GeneralizedAlpha::residual_norm() {
+  if (last_u_mid_.size() == 0) return std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd r, f, d;
+  system_.mass().multiply(last_a_mid_, r);
+  system_.internal_force(last_u_mid_, f);
+  system_.damping_force(last_u_mid_, last_v_mid_, d);
+  return (r + d + f - system_.external_force()).norm();
 }
 
 void GeneralizedAlpha::method_summary(IntegratorSummary& s) const {

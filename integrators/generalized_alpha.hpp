@@ -138,6 +138,11 @@ class GeneralizedAlpha final : public FixedStepIntegrator {
   const GeneralizedAlphaStats& stats() const { return stats_; }
   const GeneralizedAlphaOptions& options() const { return options_; }
   const LinearSolver* linear_solver() const override { return solver_.get(); }
+  /// ||M a_{n+1-alpha_m} + D v_{n+1-alpha_f} + f(u_{n+1-alpha_f}) - f_ext||
+  /// of the last accepted step: the balance the scheme solves (at its
+  /// intermediate points; at t_{n+1} itself the equations of motion hold
+  /// only to the scheme's accuracy), i.e. Newton's final residual.
+  double residual_norm() override;
 
  private:
   class StepProblem;
@@ -154,6 +159,8 @@ class GeneralizedAlpha final : public FixedStepIntegrator {
   std::unique_ptr<StepProblem> problem_;
   GeneralizedAlphaStats stats_;
   Eigen::VectorXd a_;  // acceleration at the current state
+  // The last accepted step's balance points (empty before the first step).
+  Eigen::VectorXd last_u_mid_, last_v_mid_, last_a_mid_;
   double dissipated_ = 0;
 };
 

@@ -660,6 +660,7 @@ TEST_F(Cli, DynamicRunsReportTheResidualOfTheirLastStep) {
   const Case cases[] = {{R"({"method": "implicit-euler", "dt": 0.005, "newton": "full", "tol": 1e-10})", 1e-8},
                         {R"({"method": "implicit-euler", "dt": 0.005})", 1e-2},  // the linearization's error
                         {R"({"method": "ida", "rtol": 1e-4, "atol": 1e-6})", 1e-3},
+                        {R"({"method": "generalized-alpha", "dt": 0.005, "tol": 1e-10})", 1e-8},
                         {R"({"method": "arkode", "rtol": 1e-4, "atol": 1e-6})", 0}};
   int k = 0;
   for (const Case& c : cases) {

@@ -423,6 +423,21 @@ TEST(GeneralizedAlpha, ContinuesFromItsOwnStateAndRestartsFromAnyOther) {
   EXPECT_LT((changed.u - reference.u).norm(), 1e-12 * reference.u.norm());
 }
 
+TEST(GeneralizedAlpha, ReportsTheResidualOfItsLastBalance) {
+  Falling c;
+  GeneralizedAlpha ga(c.system, options(0.01, 0.9, 1e-10));
+  EXPECT_TRUE(std::isnan(ga.residual_norm()));  // no step yet
+  State s{0.0, c.zero, c.zero};
+  ga.step_to(s, 0.05);
+  // Newton's final ||g|| at the accepted a_{n+1}, evaluated afresh.
+  const std::vector<double>& g = ga.stats().last_residuals;
+  ASSERT_GE(g.size(), 2u);
+  const double r = ga.residual_norm();
+  std::printf("residual_norm %.3e N, Newton's last %.3e of its first %.3e\n", r, g.back(), g.front());
+  EXPECT_NEAR(r, g.back(), 1e-6 * g.back() + 1e-14 * g.front());
+  EXPECT_LE(r, 1e-10 * g.front() * (1 + 1e-6));
+}
+
 TEST(GeneralizedAlpha, ThePrivateStateGivesABitwiseContinuation) {
   Falling c;
   const GeneralizedAlphaOptions o = options(0.01, 0.9);
