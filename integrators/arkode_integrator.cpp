@@ -31,7 +31,7 @@ const std::vector<std::string>& arkode_implicit_tables() {
 namespace {
 
 void validate(const ArkodeOptions& o) {
-  validate_common("ArkodeOptions", o.rtol, o.atol, o.max_step, o.max_steps);
+  validate_common("ArkodeOptions", common_settings(o));
   if (!(o.fixed_step >= 0))
     throw InputError("ArkodeOptions::fixed_step: must be >= 0 (0: adaptive steps)", {}, 0, "fixed_step");
   const auto& names = arkode_implicit_tables();
@@ -56,7 +56,7 @@ int table_order(const std::string& name) {
 }  // namespace
 
 struct ArkodeIntegrator::Impl final : Adapter {
-  const ArkodeOptions options;
+  ArkodeOptions options;  // as given, with the default atol_velocity filled in
   const int order;
 
   // Declared in dependency order: destroyed in reverse, ARKODE memory first.
@@ -71,7 +71,8 @@ struct ArkodeIntegrator::Impl final : Adapter {
   CscMatrix B;
 
   Impl(MechanicalSystem& s, const ArkodeOptions& o, std::unique_ptr<LinearSolver> solver)
-      : Adapter(s, "ARKODE", o.max_steps, o.max_inverted_elements), options(o), order((validate(o), table_order(o.table))) {
+      : Adapter(s, "ARKODE", (validate(o), common_settings(o))), options(o), order(table_order(o.table)) {
+    options.atol_velocity = settings.atol_velocity;
     if (o.full2n) {
       pattern.emplace(system.model().pattern, true);
       mass_pattern.emplace(system.model().pattern, false);
@@ -101,7 +102,7 @@ struct ArkodeIntegrator::Impl final : Adapter {
     mem.reset(check_created(ARKStepCreate(nullptr, &Impl::rhs_callback, t0, y.get(), context.get()), "ARKStepCreate"));
     check(ARKStepSetErrHandlerFn(mem.get(), &ErrorMessage::handler, &message), "ARKStepSetErrHandlerFn");
     check(ARKStepSetUserData(mem.get(), this), "ARKStepSetUserData");
-    check(ARKStepSStolerances(mem.get(), options.rtol, options.atol), "ARKStepSStolerances");
+    check(ARKStepSVtolerances(mem.get(), options.rtol, abs_tolerances.get()), "ARKStepSVtolerances");
     check(ARKStepSetTableName(mem.get(), options.table.c_str(), "ARKODE_ERK_NONE"), "ARKStepSetTableName");
 
     SUNLinearSolver mass_solver = condensed ? condensed_mass->linear_solver() : mass_klu2n.get();
@@ -114,8 +115,8 @@ struct ArkodeIntegrator::Impl final : Adapter {
     if (options.jacobian_every_step) check(ARKStepSetLSetupFrequency(mem.get(), 1), "ARKStepSetLSetupFrequency");
 
     if (options.max_step > 0) check(ARKStepSetMaxStep(mem.get(), options.max_step), "ARKStepSetMaxStep");
+    if (options.min_step > 0) check(ARKStepSetMinStep(mem.get(), options.min_step), "ARKStepSetMinStep");
     if (options.fixed_step > 0) check(ARKStepSetFixedStep(mem.get(), options.fixed_step), "ARKStepSetFixedStep");
-    check(ARKStepSetMaxNumSteps(mem.get(), options.max_steps), "ARKStepSetMaxNumSteps");
   }
 
   /// fi(y) = [v; -(D v + f(u) - f_ext)] into ydot.
@@ -175,6 +176,9 @@ struct ArkodeIntegrator::Impl final : Adapter {
     long steps = 0;
     ARKStepGetNumSteps(mem.get(), &steps);
     return steps;
+  }
+  void set_step_limit(long steps) override {
+    check(ARKStepSetMaxNumSteps(mem.get(), steps), "ARKStepSetMaxNumSteps");
   }
   IntegratorSummary integrator_counters() const override {
     IntegratorSummary st;

@@ -65,13 +65,17 @@ namespace bbfem {
 /// Settings of ArkodeIntegrator, validated by its constructor.
 struct ArkodeOptions {
   double rtol = 1e-6;
-  double atol = 1e-9;
+  double atol = 1e-9;       // absolute tolerance of the displacements [m]
+  /// As IdaOptions::atol_velocity (ARKStepSVtolerances).
+  double atol_velocity = 0;
   /// The implicit Butcher table by its SUNDIALS name (a DIRK table).
   std::string table = "ARKODE_ESDIRK436L2SA_6_3_4";
   double max_step = 0;    // ARKStepSetMaxStep; 0: no limit
+  double min_step = 0;    // ARKStepSetMinStep, the step floor; 0: none
   /// > 0: fixed steps of this size without error control (ARKStepSetFixedStep).
   double fixed_step = 0;
-  long max_steps = 100000;  // ARKStepSetMaxNumSteps, per step_to call
+  /// As IdaOptions::max_steps (ARKStepSetMaxNumSteps set to what is left).
+  long max_steps = 1000000;
   bool jacobian_every_step = false;
   /// KLU's fill-reducing ordering: of the default condensed solver (when
   /// none is given), of the mass solve, and of SUNLinSol_KLU with full2n.
@@ -88,6 +92,7 @@ struct ArkodeOptions {
 const std::vector<std::string>& arkode_implicit_tables();
 
 /// ARKODE's ARKStep on the equations of motion (see the file comment).
+/// options() returns the settings in use (atol_velocity resolved).
 class ArkodeIntegrator final : public TimeIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused).

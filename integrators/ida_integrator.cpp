@@ -18,7 +18,7 @@ using namespace sundials;
 namespace {
 
 void validate(const IdaOptions& o) {
-  validate_common("IdaOptions", o.rtol, o.atol, o.max_step, o.max_steps);
+  validate_common("IdaOptions", common_settings(o));
   if (o.max_order < 1 || o.max_order > 5)
     throw InputError("IdaOptions::max_order: must be in 1..5 (2 for undamped scenes, see ida_integrator.hpp)", {}, 0,
                      "max_order");
@@ -35,7 +35,7 @@ int newton_with_setup(SUNNonlinearSolver NLS, N_Vector y0, N_Vector ycor, N_Vect
 }  // namespace
 
 struct IdaIntegrator::Impl final : Adapter {
-  const IdaOptions options;
+  IdaOptions options;  // as given, with the default atol_velocity filled in
 
   // Declared in dependency order: members are destroyed in reverse, so the
   // IDA memory goes first (and the context, in Adapter, last).
@@ -55,8 +55,8 @@ struct IdaIntegrator::Impl final : Adapter {
   CscMatrix B;
 
   Impl(MechanicalSystem& s, const IdaOptions& o, std::unique_ptr<LinearSolver> solver)
-      : Adapter(s, "IDA", o.max_steps, o.max_inverted_elements), options(o) {
-    validate(o);
+      : Adapter(s, "IDA", (validate(o), common_settings(o))), options(o) {
+    options.atol_velocity = settings.atol_velocity;
     yp = make_vector(2 * n, context.get());
     // M a0 = ... by a solver of the kind given for A.
     mass_solver = solver ? solver->another() : make_klu_solver(o.ordering);
@@ -101,7 +101,7 @@ struct IdaIntegrator::Impl final : Adapter {
     check(IDASetErrHandlerFn(mem.get(), &ErrorMessage::handler, &message), "IDASetErrHandlerFn");
     check(IDASetUserData(mem.get(), this), "IDASetUserData");
     check(IDAInit(mem.get(), &Impl::residual_callback, t0, y.get(), yp.get()), "IDAInit");
-    check(IDASStolerances(mem.get(), options.rtol, options.atol), "IDASStolerances");
+    check(IDASVtolerances(mem.get(), options.rtol, abs_tolerances.get()), "IDASVtolerances");
     if (condensed) {
       check(IDASetLinearSolver(mem.get(), condensed->linear_solver(), condensed->matrix()), "IDASetLinearSolver");
     } else {
@@ -115,8 +115,8 @@ struct IdaIntegrator::Impl final : Adapter {
     }
     check(IDASetMaxOrd(mem.get(), options.max_order), "IDASetMaxOrd");
     if (options.max_step > 0) check(IDASetMaxStep(mem.get(), options.max_step), "IDASetMaxStep");
+    if (options.min_step > 0) check(IDASetMinStep(mem.get(), options.min_step), "IDASetMinStep");
     if (options.init_step > 0) check(IDASetInitStep(mem.get(), options.init_step), "IDASetInitStep");
-    check(IDASetMaxNumSteps(mem.get(), options.max_steps), "IDASetMaxNumSteps");
   }
 
   /// F(y, y') = [u' - v; M v' + D v + f(u) - f_ext] into r.
@@ -172,6 +172,7 @@ struct IdaIntegrator::Impl final : Adapter {
     IDAGetNumSteps(mem.get(), &steps);
     return steps;
   }
+  void set_step_limit(long steps) override { check(IDASetMaxNumSteps(mem.get(), steps), "IDASetMaxNumSteps"); }
   IntegratorSummary integrator_counters() const override {
     IntegratorSummary st;
     void* m = mem.get();

@@ -60,11 +60,18 @@ namespace bbfem {
 /// Settings of IdaIntegrator, validated by its constructor.
 struct IdaOptions {
   double rtol = 1e-6;
-  double atol = 1e-9;
+  double atol = 1e-9;                 // absolute tolerance of the displacements [m]
+  /// Absolute tolerance of the velocities [m/s] (IDASVtolerances); 0:
+  /// default_atol_velocity(model, atol) (velocity_tolerance.hpp).
+  double atol_velocity = 0;
   int max_order = 2;                  // 1..5, see the header comment
   double max_step = 0;                // IDASetMaxStep; 0: no limit
+  double min_step = 0;                // IDASetMinStep, the step floor; 0: none
   double init_step = 0;               // IDASetInitStep; 0: IDA's estimate
-  long max_steps = 100000;            // IDASetMaxNumSteps, per step_to call
+  /// The step budget of the integrator's whole life, over every step_to
+  /// call and restart (IDASetMaxNumSteps is set to what is left before each
+  /// IDASolve); spent, it ends step_to with an IntegrationError.
+  long max_steps = 1000000;
   /// false: SUNDIALS' policy (a new Jacobian when cj leaves (0.6, 1.67) times
   /// its value at the last one, or Newton fails to converge); true: a new
   /// Jacobian at every nonlinear solve.
@@ -82,7 +89,8 @@ struct IdaOptions {
   bool full2n = false;
 };
 
-/// IDA on the equations of motion (see the file comment).
+/// IDA on the equations of motion (see the file comment). options()
+/// returns the settings in use (atol_velocity resolved).
 class IdaIntegrator final : public TimeIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused).

@@ -1,5 +1,7 @@
 #include "integrator_setup.hpp"
 
+#include <sstream>
+
 namespace bbfem::cli {
 
 MechanicalOptions mechanical_options(const Scene& s) {
@@ -21,7 +23,10 @@ Options adaptive_options(const IntegratorSpec& spec) {
   Options o;
   o.rtol = spec.rtol;
   o.atol = spec.atol;
+  o.atol_velocity = spec.atol_velocity;  // 0: the integrator applies the default rule
   o.max_step = spec.max_step;
+  o.min_step = spec.min_step;
+  o.max_steps = spec.max_steps;
   o.full2n = spec.linear_solver == IntegratorSpec::LinearSolver::full2n;
   return o;
 }
@@ -45,6 +50,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.full_newton = spec.newton == IntegratorSpec::Newton::full;
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
+      o.control.max_steps = spec.max_steps;
       return o;
     }
     case IntegratorSpec::Method::generalized_alpha: {
@@ -85,6 +91,27 @@ std::string linear_solver_key(const TimeIntegrator& integrator) {
   return s->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu";
 }
 
+/// The tolerances and step limits IDA and ARKODE share, as used: `used`
+/// holds atol_velocity after the default rule.
+template <class Options>
+nlohmann::json step_control_settings(const Options& given, const Options& used) {
+  nlohmann::json s = {{"rtol", used.rtol},
+                      {"atol", used.atol},
+                      {"atol_velocity", used.atol_velocity},
+                      {"max_step", used.max_step},
+                      {"min_step", used.min_step},
+                      {"max_steps", used.max_steps}};
+  if (given.atol_velocity == 0) {
+    std::ostringstream rule;
+    rule << "default: atol * c / h = atol * " << used.atol_velocity / used.atol
+         << " rad/s (c: largest P-wave speed, h: edge of the regular tet of the mean element volume)";
+    s["atol_velocity_rule"] = rule.str();
+  } else {
+    s["atol_velocity_rule"] = "given";
+  }
+  return s;
+}
+
 const char* newton_systems(bool full2n) {
   return full2n ? "SUNLinSol_KLU on the 2n x 2n Newton matrix"
                 : "condensed to the n x n effective matrix, solved by the bbfem linear solver";
@@ -100,6 +127,7 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"newton", o.full_newton ? "full" : "linearized"},
                   {"tol", o.tol},
                   {"max_newton_iterations", o.max_iterations},
+                  {"max_steps", o.control.max_steps},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, GeneralizedAlphaOptions>) {
           const GeneralizedAlphaParameters p = GeneralizedAlphaParameters::from_rho_inf(o.rho_inf);
@@ -115,22 +143,21 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"max_newton_iterations", o.max_iterations},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, IdaOptions>) {
-          return {{"rtol", o.rtol},
-                  {"atol", o.atol},
-                  {"max_order", o.max_order},
-                  {"max_step", o.max_step},
+          nlohmann::json s =
+              step_control_settings(o, dynamic_cast<const IdaIntegrator&>(integrator).options());
+          s.update({{"max_order", o.max_order},
                   {"linear_solver", linear_solver_key(integrator)},
                   {"newton_systems", newton_systems(o.full2n)},
                   {"jacobian", o.jacobian_every_step ? "every step"
                                                      : "when cj changes by a factor outside (0.6, 1.67) or "
                                                        "Newton fails (SUNDIALS default)"},
-                  {"max_inverted_elements", o.max_inverted_elements}};
+                  {"max_inverted_elements", o.max_inverted_elements}});
+          return s;
         } else {
-          nlohmann::json s = {{"rtol", o.rtol},
-                              {"atol", o.atol},
-                              {"table", o.table},
+          nlohmann::json s =
+              step_control_settings(o, dynamic_cast<const ArkodeIntegrator&>(integrator).options());
+          s.update({{"table", o.table},
                               {"order", integrator.summary().last_order},
-                              {"max_step", o.max_step},
                               {"linear_solver", linear_solver_key(integrator)},
                               {"newton_systems", newton_systems(o.full2n)},
                               {"mass_matrix", "diag(I, M) factored once"},
@@ -138,7 +165,7 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                                                ? "every step"
                                                : "ARKODE default (K every 51 steps or after a convergence failure; "
                                                  "setup every 20 steps or when gamma changes by more than 20%)"},
-                              {"max_inverted_elements", o.max_inverted_elements}};
+                              {"max_inverted_elements", o.max_inverted_elements}});
           if (o.fixed_step > 0) s["fixed_step"] = o.fixed_step;
           return s;
         }

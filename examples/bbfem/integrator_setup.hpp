@@ -32,7 +32,8 @@ StaticOptions static_options(const IntegratorSpec& spec);
 /// (IDA and ARKODE then use SUNDIALS' KLU on the 2n x 2n matrix).
 std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec);
 
-/// The method's settings as they are used, for stats.json.
+/// The method's settings as they are used, for stats.json (IDA and ARKODE:
+/// atol_velocity after the default rule, and the rule).
 nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeIntegrator& integrator);
 
 }  // namespace bbfem::cli

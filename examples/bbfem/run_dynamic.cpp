@@ -75,7 +75,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   const Eigen::VectorXd& u = state.u;
   const Eigen::VectorXd& v = state.v;
   OutputFolder out(out_dir, problem);
-  std::string solver_rows = "t,steps,newton_iterations,last_step,svd_fallbacks,inverted\n";
+  std::string solver_rows = "t,steps,newton_iterations,last_step,svd_fallbacks,inverted,step_cuts,order\n";
   DivergenceCheck divergence(model, !system.has_damping());
   // Records the output time t, then checks the state for divergence (after
   // t = 0): the row of a diverged state is kept, whole, to show it.
@@ -87,9 +87,9 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);
     const long inverted = std::count_if(det.begin(), det.end(), [](double d) { return d <= 0; });
-    char row[160];
-    std::snprintf(row, sizeof row, "%.17g,%ld,%ld,%.17g,%d,%ld\n", t, st.steps, st.newton_iterations, st.last_step,
-                  mc.last_svd_fallbacks, inverted);
+    char row[200];
+    std::snprintf(row, sizeof row, "%.17g,%ld,%ld,%.17g,%d,%ld,%ld,%d\n", t, st.steps, st.newton_iterations,
+                  st.last_step, mc.last_svd_fallbacks, inverted, st.step_cuts, st.last_order);
     solver_rows += row;
     if (t == 0) divergence.start(energy);
     else divergence.check(u_full, v_full, energy);
@@ -124,6 +124,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   counters["convergence_failures"] = st.convergence_failures;
   counters["rotation_updates"] = mc.rotation_updates;
   counters["svd_fallbacks"] = mc.svd_fallbacks;
+  counters["step_cuts"] = st.step_cuts;
   counters["singular_rotations"] = mc.singular_rotations;
   // After the counters: its force evaluation is not the run's.
   double residual_norm = std::numeric_limits<double>::quiet_NaN();  // null in stats.json

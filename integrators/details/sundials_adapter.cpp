@@ -1,8 +1,12 @@
 #include <bbfem/integrators/details/sundials_adapter.hpp>
 
+#include <bbfem/integrators/velocity_tolerance.hpp>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -25,14 +29,20 @@ IntegratorSummary& operator+=(IntegratorSummary& a, const IntegratorSummary& b) 
 
 }  // namespace
 
-void validate_common(const std::string& options, double rtol, double atol, double max_step, long max_steps) {
-  const auto require = [&](bool ok, const char* field, const char* what) {
+void validate_common(const std::string& options, const CommonSettings& o) {
+  const auto require = [&](bool ok, const char* field, const std::string& what) {
     if (!ok) throw InputError(options + "::" + field + ": " + what, {}, 0, field);
   };
-  require(rtol > 0, "rtol", "must be > 0");
-  require(atol > 0, "atol", "must be > 0");
-  require(max_step >= 0, "max_step", "must be >= 0 (0: no limit)");
-  require(max_steps >= 1, "max_steps", "must be >= 1");
+  const auto finite = [](double x) { return std::isfinite(x); };
+  require(o.rtol > 0 && finite(o.rtol), "rtol", "must be > 0 and finite");
+  require(o.atol > 0 && finite(o.atol), "atol", "must be > 0 and finite");
+  require(o.atol_velocity >= 0 && finite(o.atol_velocity), "atol_velocity",
+          "must be > 0 and finite, or 0 for the default (see velocity_tolerance.hpp)");
+  require(o.max_step >= 0 && finite(o.max_step), "max_step", "must be >= 0 (0: no limit)");
+  require(o.min_step >= 0 && finite(o.min_step), "min_step", "must be >= 0 (0: no floor)");
+  require(o.max_step == 0 || o.min_step <= o.max_step, "min_step",
+          "must be <= max_step (" + std::to_string(o.max_step) + ")");
+  require(o.max_steps >= 1, "max_steps", "must be >= 1");
 }
 
 std::string take_flag_name(char* name) {
@@ -41,14 +51,23 @@ std::string take_flag_name(char* name) {
   return s;
 }
 
-Adapter::Adapter(MechanicalSystem& s, std::string name, long max_steps, int max_inverted)
+namespace {
+CommonSettings with_default_tolerance(CommonSettings s, const Model& model) {
+  if (s.atol_velocity == 0) s.atol_velocity = default_atol_velocity(model, s.atol);
+  return s;
+}
+}  // namespace
+
+Adapter::Adapter(MechanicalSystem& s, std::string name, const CommonSettings& common)
     : system(s),
       n(s.size()),
+      settings(with_default_tolerance(common, s.model())),
       context(make_context()),
-      name_(std::move(name)),
-      max_steps_(max_steps),
-      max_inverted_(max_inverted) {
+      name_(std::move(name)) {
   y = make_vector(2 * n, context.get());
+  abs_tolerances = make_vector(2 * n, context.get());
+  view(abs_tolerances.get()) << Eigen::VectorXd::Constant(n, settings.atol),
+      Eigen::VectorXd::Constant(n, settings.atol_velocity);
   if (system.has_damping()) dense_y = make_vector(2 * n, context.get());
 }
 
@@ -60,7 +79,7 @@ void Adapter::forces(const double* y_data) {
   u = yv.head(n);
   v = yv.tail(n);
   system.internal_force(u, f);  // refreshes the rotations
-  require_inverted_at_most(system, max_inverted_);
+  require_inverted_at_most(system, settings.max_inverted_elements);
   work = f - system.external_force();
   if (system.has_damping()) {
     system.damping_force(u, v, damping);
@@ -98,24 +117,47 @@ void Adapter::fail(const char* function, int flag) {
   throw IntegrationError(solve_failure(function, flag, flag_name(flag), t, s, message, guard), t, s);
 }
 
+long Adapter::total_steps() const { return carried_.steps + (started_ ? current_steps() : 0); }
+
+namespace {
+std::string budget_spent(long max_steps) {
+  return "the step budget of " + std::to_string(max_steps) +
+         " steps (max_steps, counted over the whole run) is spent; raise integrator.max_steps, or loosen "
+         "rtol, atol or atol_velocity";
+}
+}  // namespace
+
+void Adapter::fail_budget(const std::string& why) {
+  const double t = started_ ? current_time() : last_.t;
+  const IntegratorSummary s = summary();
+  std::ostringstream m;
+  m << name_ << ": " << why << " at t = " << t << ", after " << s.steps << " steps";
+  throw IntegrationError(m.str(), t, s);
+}
+
 void Adapter::solve(double t_out, bool one_step, double* t_reached) {
+  // SUNDIALS limits the steps of one call: give it what is left of the run's
+  // budget, so that max_steps bounds the whole run.
+  const long left = settings.max_steps - total_steps();
+  if (left <= 0) fail_budget(budget_spent(settings.max_steps));
+  set_step_limit(left);
   const int flag = advance(t_out, one_step, t_reached);
   guard.rethrow_if_any();
+  if (flag == too_much_work_flag()) message.text = budget_spent(settings.max_steps);
   if (flag < 0) fail(solve_function(), flag);
 }
 
 /// ONE_STEP steps until t_n >= t_out, adding the damping work of each
 /// step's part in [t_done, t_out] (the rest of the last step is added by
-/// the next call), failing like the normal mode after max_steps steps in
-/// this call; then the normal mode returns y(t_out) from the interpolant
-/// without stepping, so the steps and outputs are those of the normal mode.
+/// the next call), failing when the step budget is spent; then the normal
+/// mode returns y(t_out) from the interpolant without stepping, so the
+/// steps and outputs are those of the normal mode.
 void Adapter::step_with_dissipation(double t_out, double* t_reached) {
   const auto dense_at = [&](double tq, N_Vector out) {
     const int flag = dense(tq, out);
     guard.rethrow_if_any();  // ARKODE's Hermite interpolant of degree > 3 evaluates fi
     if (flag < 0) fail(dense_function(), flag);
   };
-  const long steps_before = current_steps();
   for (;;) {
     const double tn = current_time();
     if (tn > ledger_.t_done) {
@@ -124,10 +166,6 @@ void Adapter::step_with_dissipation(double t_out, double* t_reached) {
       ledger_.t_done = b;
     }
     if (tn >= t_out) break;
-    if (current_steps() - steps_before >= max_steps_) {
-      message.text = "at t = " + std::to_string(tn) + ", mxstep steps taken before reaching tout";
-      fail(solve_function(), too_much_work_flag());
-    }
     double t_step = 0;
     solve(t_out, true, &t_step);
   }
@@ -152,6 +190,19 @@ void Adapter::step_to(State& state, double t_out) {
     start(state.t, !started_);
     started_ = true;
     ledger_.t_done = state.t;
+  }
+  if (t_out > state.t && settings.max_step > 0) {
+    // Steps of at most max_step cannot reach t_out within the budget: say
+    // so now rather than after the budget's worth of steps.
+    const double needed = std::ceil((t_out - state.t) / settings.max_step * (1 - 1e-12));
+    const long left = settings.max_steps - total_steps();
+    if (needed > left) {
+      std::ostringstream why;
+      why << "max_step = " << settings.max_step << " needs at least " << needed << " steps to reach t = " << t_out
+          << ", more than the " << left << " left of the step budget (max_steps " << settings.max_steps
+          << "); raise integrator.max_steps or max_step";
+      fail_budget(why.str());
+    }
   }
   if (t_out > state.t) {
     message.text.clear();

@@ -21,9 +21,24 @@
 
 namespace bbfem::sundials {
 
+/// The settings IDA and ARKODE share (fields of IdaOptions and ArkodeOptions
+/// of the same names).
+struct CommonSettings {
+  double rtol = 0, atol = 0;
+  double atol_velocity = 0;  // 0: default_atol_velocity(model, atol)
+  double max_step = 0, min_step = 0;
+  long max_steps = 0;        // the step budget of the integrator's life
+  int max_inverted_elements = -1;
+};
+
+template <class Options>
+CommonSettings common_settings(const Options& o) {
+  return {o.rtol, o.atol, o.atol_velocity, o.max_step, o.min_step, o.max_steps, o.max_inverted_elements};
+}
+
 /// Checks the settings both adapters have; InputError names the option as
 /// "<options>::<field>" (options: "IdaOptions", "ArkodeOptions").
-void validate_common(const std::string& options, double rtol, double atol, double max_step, long max_steps);
+void validate_common(const std::string& options, const CommonSettings& settings);
 
 /// The name SUNDIALS returns malloc'ed (IDAGetReturnFlagName,
 /// ARKStepGetReturnFlagName), as a string; frees it.
@@ -31,10 +46,9 @@ std::string take_flag_name(char* name);
 
 class Adapter {
  public:
-  /// `name` ("IDA", "ARKODE") prefixes input errors; max_steps is the step
-  /// budget per step_to call, max_inverted the inverted-element limit of
-  /// the force evaluations (< 0: none).
-  Adapter(MechanicalSystem& system, std::string name, long max_steps, int max_inverted);
+  /// `name` ("IDA", "ARKODE") prefixes messages; `settings` (validated by
+  /// the caller) are kept with atol_velocity = 0 replaced by its default.
+  Adapter(MechanicalSystem& system, std::string name, const CommonSettings& settings);
   virtual ~Adapter();
   Adapter(const Adapter&) = delete;
   Adapter& operator=(const Adapter&) = delete;
@@ -47,6 +61,8 @@ class Adapter {
 
   MechanicalSystem& system;
   const int n;
+  /// As given, with the default atol_velocity filled in.
+  const CommonSettings settings;
   /// Test diagnostics: A x, and the solution of A x = b by S set up on A.
   Eigen::VectorXd multiply_with(SUNMatrix A, const Eigen::VectorXd& x);
   Eigen::VectorXd solve_with(SUNLinearSolver S, SUNMatrix A, const Eigen::VectorXd& b);
@@ -55,6 +71,7 @@ class Adapter {
   ErrorMessage message;
   Context context;
   Vector y;        // [u; v], the state SUNDIALS integrates and returns
+  Vector abs_tolerances;  // [atol ...; atol_velocity ...], for IDASVtolerances / ARKStepSVtolerances
   Vector dense_y;  // y(t) at the quadrature nodes, only with damping
 
   // Work space of the callbacks.
@@ -84,6 +101,9 @@ class Adapter {
   virtual int dense(double t, N_Vector out) = 0;
   virtual double current_time() const = 0;
   virtual long current_steps() const = 0;
+  /// Limits the steps of the next solve call (IDASetMaxNumSteps,
+  /// ARKStepSetMaxNumSteps: SUNDIALS counts them per call).
+  virtual void set_step_limit(long steps) = 0;
   /// The integrator's own counters since the latest (re)start.
   virtual IntegratorSummary integrator_counters() const = 0;
   /// linear_setups, linear_iterations and the phase times, cumulative.
@@ -97,12 +117,16 @@ class Adapter {
   [[noreturn]] void fail(const char* function, int flag);
 
  private:
+  /// Steps taken over the integrator's life (every restart included).
+  long total_steps() const;
+  /// Throws the IntegrationError of the spent step budget.
+  [[noreturn]] void fail_budget(const std::string& why);
+  /// One solve call with the per-call step limit set to what is left of the
+  /// budget.
   void solve(double t_out, bool one_step, double* t_reached);
   void step_with_dissipation(double t_out, double* t_reached);
 
   const std::string name_;
-  const long max_steps_;
-  const int max_inverted_;
   bool started_ = false;
   State last_;                 // what the last step_to returned
   IntegratorSummary carried_;  // integrator counters of the runs before the latest restart

@@ -72,10 +72,12 @@ bool applies_to(Method method, const std::string& key) {
   static const Keys common = {"method", "tangent"};
   static const std::vector<std::pair<Method, Keys>> by_method = {
       {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver"}},
-      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver"}},
-      {Method::ida, {"rtol", "atol", "max_order", "max_step", "linear_solver"}},
-      {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}},
-      {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "linear_solver"}}};
+      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver", "max_steps"}},
+      {Method::ida, {"rtol", "atol", "atol_velocity", "max_order", "max_step", "min_step", "max_steps",
+                     "linear_solver"}},
+      {Method::arkode, {"rtol", "atol", "atol_velocity", "table", "max_step", "min_step", "max_steps",
+                        "linear_solver"}},
+      {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "linear_solver", "max_steps"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   if (in(common)) return true;
   for (const auto& [m, keys] : by_method)
@@ -406,9 +408,29 @@ void method_defaults(IntegratorSpec& s) {
   if (s.method == Method::static_solve) s.max_newton_iterations = StaticOptions{}.newton.max_iterations;
 }
 
+// A run that needs more steps than its budget allows, whatever happens, is
+// refused before any work: a fixed step dt takes ceil(end / dt) steps (less
+// the thousandth of a step the clock allows), a largest step max_step at
+// least end / max_step.
+void check_step_budget(const Scene& s) {
+  const IntegratorSpec& in = s.integrator;
+  const bool fixed_step = applies_to(in.method, "dt");
+  const double step = fixed_step ? in.dt : in.max_step;
+  if (!applies_to(in.method, "max_steps") || !(step > 0)) return;
+  const double needed = std::ceil(s.time.end / step - 1e-3);
+  if (needed <= in.max_steps) return;
+  std::ostringstream m;
+  m << "time.end / " << (fixed_step ? "dt" : "max_step") << " = " << format_number(s.time.end) << " / "
+    << format_number(step) << " needs " << (fixed_step ? "" : "at least ") << format_number(needed)
+    << " steps, more than the step budget of " << in.max_steps << "; raise integrator.max_steps or "
+    << (fixed_step ? "integrator.dt" : "integrator.max_step");
+  Where(s.source, "integrator").key("max_steps").fail(m.str());
+}
+
 IntegratorSpec read_integrator(const Reader& r) {
   r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rho_inf", "rtol", "atol",
-                "max_order", "table", "max_step", "load_steps", "tangent", "linear_solver"});
+                "atol_velocity", "max_order", "table", "max_step", "min_step", "max_steps", "load_steps",
+                "tangent", "linear_solver"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
@@ -424,9 +446,15 @@ IntegratorSpec read_integrator(const Reader& r) {
   r.number("rho_inf", s.rho_inf, unit_closed);
   r.number("rtol", s.rtol, positive);
   r.number("atol", s.atol, positive);
+  r.number("atol_velocity", s.atol_velocity, positive);
   r.integer("max_order", s.max_order, 1, 5);
   r.string("table", s.table);
   r.number("max_step", s.max_step, non_negative);
+  r.number("min_step", s.min_step, non_negative);
+  if (s.max_step > 0 && s.min_step > s.max_step)
+    r.at().key("min_step").fail("must be <= max_step (" + format_number(s.max_step) + "), got " +
+                                format_number(s.min_step));
+  r.integer("max_steps", s.max_steps, 1);
   r.choice("tangent", s.tangent, kTangents);
   r.choice("linear_solver", s.linear_solver, kLinearSolvers);
   if (s.linear_solver == IntegratorSpec::LinearSolver::full2n && s.method != Method::ida &&
@@ -510,6 +538,7 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
       t.at().key("output_every").fail("must be <= time.end (" + format_number(s.time.end) + "), got " +
                                       format_number(s.time.output_every));
   }
+  check_step_budget(s);
   s.probes = read_probes(top);
   if (top.has("output")) {
     const Reader o = top.object("output");

@@ -54,10 +54,14 @@ struct IntegratorSpec {
   double rho_inf = 0.9;
   // ida / arkode
   double rtol = 1e-6;
-  double atol = 1e-9;
+  double atol = 1e-9;           // displacement tolerance [m]
+  double atol_velocity = 0;     // velocity tolerance [m/s]; 0: the default rule (velocity_tolerance.hpp)
   int max_order = 2;
   std::string table = "ARKODE_ESDIRK436L2SA_6_3_4";
   double max_step = 0;  // 0: no limit
+  double min_step = 0;  // the step floor; 0: none
+  // ida / arkode / fixed-step methods: the step budget of the whole run
+  int max_steps = 1000000;
   // static with a nonlinear material: nominal load increments (see the
   // README's static method; cut automatically when Newton fails)
   int load_steps = 1;
