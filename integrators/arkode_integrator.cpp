@@ -180,6 +180,11 @@ struct ArkodeIntegrator::Impl final : Adapter {
   void set_step_limit(long steps) override {
     check(ARKStepSetMaxNumSteps(mem.get(), steps), "ARKStepSetMaxNumSteps");
   }
+  double current_step() const override {
+    realtype h = 0;
+    ARKStepGetCurrentStep(mem.get(), &h);
+    return h;
+  }
   IntegratorSummary integrator_counters() const override {
     IntegratorSummary st;
     void* m = mem.get();

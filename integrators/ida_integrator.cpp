@@ -173,6 +173,11 @@ struct IdaIntegrator::Impl final : Adapter {
     return steps;
   }
   void set_step_limit(long steps) override { check(IDASetMaxNumSteps(mem.get(), steps), "IDASetMaxNumSteps"); }
+  double current_step() const override {
+    realtype h = 0;
+    IDAGetCurrentStep(mem.get(), &h);
+    return h;
+  }
   IntegratorSummary integrator_counters() const override {
     IntegratorSummary st;
     void* m = mem.get();

@@ -417,12 +417,15 @@ TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {
 TEST_F(Cli, EnergyGrowthOfAnUndampedRunIsADivergence) {
   // BDF3 is not A-stable: on the imaginary axis of an undamped structure
   // its unresolved modes grow (why IDA's max_order defaults to 2). A
-  // vibrating cantilever at loose tolerance gains more than half its energy.
+  // vibrating cantilever at loose tolerance gains more than half its energy
+  // with atol_velocity = atol (measured: steps of 2 ms). Its default here,
+  // 48 times larger, lets IDA take steps of 0.3 s, where BDF3 damps those
+  // modes instead (measured: the energy falls by a quarter in 5 s).
   write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [4, 1, 1]}}, "degree": 2,
     "material": {"model": "linear", "young": 1e5, "poisson": 0.3, "density": 1000},
     "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
     "initial": {"velocity": [0, 0, 1]},
-    "integrator": {"method": "ida", "rtol": 1e-2, "atol": 1e-2, "max_order": 3},
+    "integrator": {"method": "ida", "rtol": 1e-2, "atol": 1e-2, "atol_velocity": 1e-2, "max_order": 3},
     "time": {"end": 5, "output_every": 0.05}})");
   const Result r = bbfem("run scene.json --out out");
   EXPECT_EQ(r.status >> 8, 1) << r.err;
@@ -471,15 +474,24 @@ void check_sundials_run(const fs::path& out, const std::string& method) {
   }
   EXPECT_EQ(std::stod(probes[1][4]), 0);  // at rest at t = 0
   EXPECT_LT(std::stod(probes[probes.size() - 2][4]), -1e-3);  // the tip sags
-  const Table solver(slurp(out / "solver.csv"), "t,steps,newton_iterations,last_step,svd_fallbacks,inverted");
+  const Table solver(slurp(out / "solver.csv"),
+                     "t,steps,newton_iterations,last_step,svd_fallbacks,inverted,step_cuts,order");
   ASSERT_EQ(solver.size(), times.size());
   for (std::size_t k = 0; k < times.size(); ++k) {
     EXPECT_EQ(solver(k, "t"), times[k]) << k;
     if (k > 0) {
       EXPECT_GE(solver(k, "steps"), solver(k - 1, "steps")) << k;
       EXPECT_GT(solver(k, "last_step"), 0) << k;
+      // IDA's BDF order (max_order 2 by default); ARKODE's table order.
+      if (method == "ida") {
+        EXPECT_GE(solver(k, "order"), 1) << k;
+        EXPECT_LE(solver(k, "order"), 2) << k;
+      } else {
+        EXPECT_EQ(solver(k, "order"), 4) << k;
+      }
     }
     EXPECT_EQ(solver(k, "inverted"), 0) << k;
+    EXPECT_EQ(solver(k, "step_cuts"), 0) << k;  // IDA and ARKODE cut their own steps
   }
   const auto stats = nlohmann::json::parse(slurp(out / "stats.json"));
   EXPECT_EQ(stats["method"], method);
@@ -494,6 +506,16 @@ void check_sundials_run(const fs::path& out, const std::string& method) {
   EXPECT_GE(c["rotation_updates"].get<long>(), c["residual_evaluations"].get<long>());
   for (const char* k : {"jacobian_evaluations", "convergence_failures", "svd_fallbacks", "singular_rotations"})
     EXPECT_TRUE(c.contains(k)) << k;
+  EXPECT_EQ(c["step_cuts"], 0);
+  // The default velocity tolerance, atol * c / h: c = sqrt((lambda + 2 mu) /
+  // rho) = sqrt(1e5 * 0.7 / (1.3 * 0.4) / 1000) m/s, h = (6 sqrt(2) V)^(1/3)
+  // of the mean tet volume V = 0.04 / 24.
+  const auto& settings = stats["settings"];
+  const double c_p = std::sqrt(1e5 * 0.7 / (1.3 * 0.4) / 1000), h = std::cbrt(6 * std::sqrt(2.0) * 0.04 / 24);
+  EXPECT_NEAR(settings["atol_velocity"].get<double>(), 1e-6 * c_p / h, 1e-12 * c_p / h);
+  EXPECT_EQ(settings["atol_velocity_rule"].get<std::string>().rfind("default: atol * c / h", 0), 0u);
+  EXPECT_EQ(settings["max_steps"], 1000000);
+  EXPECT_EQ(settings["min_step"], 0);
   EXPECT_EQ(Table(slurp(out / "energy.csv"), kEnergyHeader).size(), times.size());
   EXPECT_EQ(Table(slurp(out / "momentum.csv"), kMomentumHeader).size(), times.size());
 }
@@ -564,10 +586,13 @@ TEST_F(Cli, GeneralizedAlphaRunWritesTheOutputsAndBooksTheEnergy) {
   EXPECT_GT(e(e.size() - 1, "dissipated"), 0.01 * scale);
   EXPECT_LT(e.drift("total"), 1e-11 * scale);  // measured 1.4e-13 of it
   EXPECT_EQ(Table(slurp(dir_ / "out/momentum.csv"), kMomentumHeader).size(), 11u);
-  const Table solver(slurp(dir_ / "out/solver.csv"), "t,steps,newton_iterations,last_step,svd_fallbacks,inverted");
+  const Table solver(slurp(dir_ / "out/solver.csv"),
+                     "t,steps,newton_iterations,last_step,svd_fallbacks,inverted,step_cuts,order");
   ASSERT_EQ(solver.size(), 11u);
   EXPECT_EQ(solver(10, "steps"), 50);
   EXPECT_EQ(solver(10, "last_step"), 0.01);
+  EXPECT_EQ(solver(10, "step_cuts"), 0);
+  EXPECT_EQ(solver(10, "order"), 2);
   EXPECT_TRUE(fs::exists(dir_ / "out/frames/frame_00010.vtu"));
   EXPECT_TRUE(fs::exists(dir_ / "out/series.pvd"));
   const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
@@ -685,6 +710,58 @@ TEST_F(Cli, DynamicRunsReportTheResidualOfTheirLastStep) {
     EXPECT_GT(residual, 0);
     EXPECT_LT(residual, c.bound * weight);
   }
+}
+
+TEST_F(Cli, AGivenVelocityToleranceIsUsedAndReported) {
+  write("scene.json", sagging_bar("ida"));
+  expect_clean_failure(bbfem("run scene.json --out out --set integrator.atol_velocity=-1"),
+                       "scene.json: integrator.atol_velocity: must be > 0, got -1");
+  const Result r = bbfem("run scene.json --out out --set integrator.atol_velocity=2e-4");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["settings"]["atol_velocity"], 2e-4);
+  EXPECT_EQ(stats["settings"]["atol_velocity_rule"], "given");
+}
+
+TEST_F(Cli, SpentStepBudgetEndsWithStatus1AndNamesMaxSteps) {
+  for (const std::string method : {"ida", "arkode"}) {
+    write("scene.json", sagging_bar(method));
+    const std::string out = "out_" + method;
+    const Result r = bbfem("run scene.json --out " + out + " --set integrator.max_steps=5");
+    EXPECT_EQ(r.status >> 8, 1) << r.err;
+    EXPECT_NE(r.err.find("the step budget of 5 steps (max_steps, counted over the whole run) is spent; raise "
+                         "integrator.max_steps"),
+              std::string::npos)
+        << r.err;
+    const auto stats = nlohmann::json::parse(slurp(dir_ / out / "stats.json"));
+    EXPECT_EQ(stats["completed"], false);
+    EXPECT_EQ(stats["counters"]["steps"], 5);
+    EXPECT_NE(stats["error"].get<std::string>().find("max_steps"), std::string::npos) << stats["error"];
+    EXPECT_EQ(stats["settings"]["max_steps"], 5);
+  }
+}
+
+TEST_F(Cli, RunsThatCannotFitTheirStepBudgetAreRefusedUpFront) {
+  // ARKODE with max_step 1e-12 stepped until killed; now nothing runs.
+  write("scene.json", sagging_bar("arkode"));
+  expect_clean_failure(bbfem("run scene.json --out out --set integrator.max_step=1e-12"),
+                       "scene.json: integrator.max_steps: time.end / max_step = 0.2 / 1e-12 needs at least "
+                       "200000000000 steps, more than the step budget of 1000000");
+  write("euler.json", free_bar(kSpin, R"({"method": "implicit-euler", "dt": 0.001, "max_steps": 499})"));
+  expect_clean_failure(bbfem("run euler.json --out out"),
+                       "euler.json: integrator.max_steps: time.end / dt = 0.5 / 0.001 needs 500 steps, more than "
+                       "the step budget of 499; raise integrator.max_steps or integrator.dt");
+  const Result fits = bbfem("run euler.json --out out --set integrator.max_steps=500");
+  ASSERT_EQ(fits.status, 0) << fits.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["counters"]["steps"], 500);
+  EXPECT_EQ(stats["settings"]["max_steps"], 500);
+  const Table solver(slurp(dir_ / "out/solver.csv"),
+                     "t,steps,newton_iterations,last_step,svd_fallbacks,inverted,step_cuts,order");
+  ASSERT_EQ(solver.size(), 11u);
+  EXPECT_EQ(solver(10, "steps"), 500);
+  EXPECT_EQ(solver(10, "step_cuts"), 0);
+  EXPECT_EQ(solver(10, "order"), 1);  // backward Euler
 }
 
 TEST_F(Cli, CompareSweepsTheThreeIntegratorsAgainstAReference) {

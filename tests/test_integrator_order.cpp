@@ -258,19 +258,21 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
   const double end = 3.3 / f_eb, every = 1e-3;
   std::printf("cantilever: Euler-Bernoulli f1 = %.4f Hz, the mesh's f1 = %.4f Hz (%+.2f%%)\n", f_eb, f_h,
               100 * (f_h / f_eb - 1));
-  // Tolerances sized for a frequency check. The sudden start excites every
-  // mode; tighter ones (an atol well below the high modes' velocities,
-  // about 1e-5 m/s) make both integrators resolve those modes, at steps of
-  // 1e-6..1e-5 s instead of 5e-4 (IDA) and 1e-2 s (ARKODE), which on the
-  // 6000 x 6000 KLU factors would take minutes.
+  // Tolerances sized for a frequency check: rtol 1e-4, atol 1e-7 m (1e-5 of
+  // the sag), atol_velocity by default (atol * c / h, 3.3e-3 m/s). The
+  // sudden start excites every mode; a velocity tolerance as small as atol
+  // (well below the high modes' velocities, about 1e-5 m/s) would make both
+  // integrators resolve those modes, at steps of 1e-6..1e-5 s instead of
+  // 9e-4 (IDA) and 8e-3 s (ARKODE), which on the 6000 x 6000 KLU factors
+  // would take minutes.
   const auto report = [&](const char* name, double f, const IntegratorSummary& st, double sag) {
     std::printf("cantilever, %-7s f1 = %.4f Hz: %+.2f%% from Euler-Bernoulli, %+.2f%% from the mesh's; lowest tip "
                 "z %.3e m; %ld steps, %ld setups, %.2f s factorization, %.2f s solves\n",
                 name, f, 100 * (f / f_eb - 1), 100 * (f / f_h - 1), sag, st.steps, st.linear_setups,
                 st.seconds_factorization, st.seconds_solve);
-    // Measured: IDA +0.51 % from Euler-Bernoulli (the mesh itself is +0.38 %)
-    // and +0.12 % from the mesh's f1, ARKODE +0.48 % and +0.10 %; bounds
-    // 0.75 % and 0.3 %.
+    // Measured: IDA +0.31 % from Euler-Bernoulli (the mesh itself is +0.38 %)
+    // and -0.07 % from the mesh's f1 (477 steps), ARKODE +0.43 % and +0.05 %
+    // (49 steps); bounds 0.75 % and 0.3 %.
     EXPECT_NEAR(f / f_eb, 1.0, 0.0075);
     EXPECT_NEAR(f / f_h, 1.0, 0.003);
   };
@@ -279,7 +281,7 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
     MechanicalSystem s(c.model, MechanicalOptions{}, c.gravity);
     IdaOptions o;
     o.rtol = 1e-4;
-    o.atol = 1e-5;
+    o.atol = 1e-7;
     IdaIntegrator ida(s, o);
     const double f = cantilever_frequency(ida, c, end, every, &sag);
     report("IDA:", f, ida.summary(), sag);
@@ -287,8 +289,8 @@ TEST(IntegratorOrder, CantileverFirstBendingFrequencyWithIdaAndArkode) {
   {
     MechanicalSystem s(c.model, MechanicalOptions{}, c.gravity);
     ArkodeOptions o;
-    o.rtol = 1e-3;
-    o.atol = 1e-4;
+    o.rtol = 1e-4;
+    o.atol = 1e-7;
     ArkodeIntegrator ark(s, o);
     const double f = cantilever_frequency(ark, c, end, every, &sag);
     report("ARKODE:", f, ark.summary(), sag);

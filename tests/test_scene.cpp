@@ -114,6 +114,9 @@ TEST(Scene, AbsentKeysKeepTheDefaults) {
   EXPECT_EQ(s.integrator.max_order, 2);  // README
   EXPECT_EQ(s.integrator.table, "ARKODE_ESDIRK436L2SA_6_3_4");  // README
   EXPECT_EQ(s.integrator.max_step, 0.0);
+  EXPECT_EQ(s.integrator.atol_velocity, 0.0);  // README: the default rule
+  EXPECT_EQ(s.integrator.min_step, 0.0);       // README: no floor
+  EXPECT_EQ(s.integrator.max_steps, 1000000);  // README
   EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::exact);  // README
   EXPECT_EQ(s.integrator.linear_solver, IntegratorSpec::LinearSolver::klu);  // README
   EXPECT_EQ(s.time.end, 1.0);
@@ -175,11 +178,23 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(parse_scene(with(R"("integrator": {"method": "generalized-alpha"})"), "a.json", "").integrator.rho_inf,
             0.9);  // the default
 
-  const Scene i = parse_scene(with(R"("integrator": {"method": "ida", "atol": 1e-12, "max_order": 5})"),
-                              "a.json", "");
+  const Scene i = parse_scene(with(R"("integrator": {"method": "ida", "atol": 1e-12, "max_order": 5,
+      "atol_velocity": 1e-6, "min_step": 1e-9, "max_step": 1e-3, "max_steps": 5000})"), "a.json", "");
   EXPECT_EQ(i.integrator.method, IntegratorSpec::Method::ida);
   EXPECT_EQ(i.integrator.atol, 1e-12);
   EXPECT_EQ(i.integrator.max_order, 5);
+  EXPECT_EQ(i.integrator.atol_velocity, 1e-6);
+  EXPECT_EQ(i.integrator.min_step, 1e-9);
+  EXPECT_EQ(i.integrator.max_steps, 5000);
+
+  const Scene a = parse_scene(with(R"("integrator": {"method": "arkode", "atol_velocity": 2e-3, "max_steps": 7})"),
+                              "a.json", "");
+  EXPECT_EQ(a.integrator.atol_velocity, 2e-3);
+  EXPECT_EQ(a.integrator.max_steps, 7);
+  // A fixed step that fits the budget exactly (time.end 1 / dt 0.25 = 4 steps).
+  const Scene b = parse_scene(with(R"("integrator": {"method": "implicit-euler", "dt": 0.25, "max_steps": 4},
+      "time": {"end": 1, "output_every": 0.5})"), "a.json", "");
+  EXPECT_EQ(b.integrator.max_steps, 4);
 }
 
 TEST(Scene, StaticLoadStepsAndMethodDefaults) {
@@ -543,6 +558,36 @@ const Malformed kMalformed[] = {
      "integrator.max_order: must be an integer in [1, 5], got 0"},
     {"integrator_table_empty", integrator("arkode", R"("table": "")"), "integrator.table: must not be empty"},
     {"integrator_max_step", integrator("arkode", R"("max_step": -1)"), "integrator.max_step: must be >= 0, got -1"},
+    {"integrator_atol_velocity_zero", integrator("ida", R"("atol_velocity": 0)"),
+     "integrator.atol_velocity: must be > 0, got 0"},
+    {"integrator_atol_velocity_negative", integrator("arkode", R"("atol_velocity": -1e-3)"),
+     "integrator.atol_velocity: must be > 0, got -0.001"},
+    {"integrator_atol_velocity_string", integrator("ida", R"("atol_velocity": "1e-3")"),
+     R"(integrator.atol_velocity: expected a number, got string "1e-3")"},
+    {"integrator_atol_velocity_with_euler", integrator("implicit-euler", R"("atol_velocity": 1e-3)"),
+     "integrator.atol_velocity: does not apply to method 'implicit-euler'"},
+    {"integrator_atol_velocity_with_static", integrator("static", R"("atol_velocity": 1e-3)"),
+     "integrator.atol_velocity: does not apply to method 'static'"},
+    {"integrator_min_step_negative", integrator("ida", R"("min_step": -1)"),
+     "integrator.min_step: must be >= 0, got -1"},
+    {"integrator_min_step_above_max_step", integrator("arkode", R"("max_step": 1e-3, "min_step": 1e-2)"),
+     "integrator.min_step: must be <= max_step (0.001), got 0.01"},
+    {"integrator_min_step_with_euler", integrator("implicit-euler", R"("min_step": 1e-6)"),
+     "integrator.min_step: does not apply to method 'implicit-euler'"},
+    {"integrator_max_steps_zero", integrator("ida", R"("max_steps": 0)"),
+     "integrator.max_steps: must be an integer >= 1, got 0"},
+    {"integrator_max_steps_float", integrator("arkode", R"("max_steps": 1e6)"),
+     "integrator.max_steps: expected an integer, got number 1000000.0"},
+    {"integrator_max_steps_with_static", integrator("static", R"("max_steps": 10)"),
+     "integrator.max_steps: does not apply to method 'static'"},
+    {"integrator_budget_fixed_step", with(R"("integrator": {"method": "implicit-euler", "dt": 1e-4, "max_steps": 1000},
+         "time": {"end": 1, "output_every": 0.5})"),
+     "integrator.max_steps: time.end / dt = 1 / 0.0001 needs 10000 steps, more than the step budget of 1000; "
+     "raise integrator.max_steps or integrator.dt"},
+    {"integrator_budget_max_step", with(R"("integrator": {"method": "arkode", "max_step": 1e-12},
+         "time": {"end": 0.1, "output_every": 0.01})"),
+     "integrator.max_steps: time.end / max_step = 0.1 / 1e-12 needs at least 100000000000 steps, more than the "
+     "step budget of 1000000; raise integrator.max_steps or integrator.max_step"},
     {"integrator_tangent", integrator("static", R"("tangent": "secant")"),
      R"(integrator.tangent: must be one of "warped", "exact", "projected", got string "secant")"},
     // time

@@ -96,9 +96,11 @@ std::string failure_to_reach(TimeIntegrator& integrator, const Eigen::VectorXd& 
 }
 
 TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
+  // Tolerances that need far more than 20 steps to reach t = 0.1.
   FallingBar bar;
   IdaOptions o;
-  o.max_step = 1e-6;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
   o.max_steps = 20;
   IdaIntegrator ida(bar.system, o);
   const std::string what = failure_to_reach(ida, bar.zero);
@@ -107,6 +109,115 @@ TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
   EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
   EXPECT_NE(what.find("Newton iterations"), std::string::npos) << what;
   EXPECT_NE(what.find("error-test failures"), std::string::npos) << what;
+}
+
+TEST(Sundials, MaxStepsIsABudgetForTheWholeRunOverEveryCallAndRestart) {
+  // Output intervals of 0.1 ms at rtol 1e-10: every call takes far fewer
+  // steps than the budget of 400 (measured below), so a per-call limit
+  // would never stop the run.
+  FallingBar bar;
+  const auto check = [&](auto& integrator, const char* name) {
+    State s{0.0, bar.zero, bar.zero};
+    int calls = 0;
+    long most = 0, before = 0;
+    std::string what;
+    try {
+      for (calls = 1; calls <= 1000; ++calls) {
+        integrator.step_to(s, 1e-4 * calls);
+        most = std::max(most, integrator.summary().steps - before);
+        before = integrator.summary().steps;
+      }
+    } catch (const IntegrationError& e) {
+      what = e.what();
+      EXPECT_EQ(e.summary().steps, 400) << name;
+    }
+    std::printf("%s: at most %ld steps per call; budget spent in call %d: %s\n", name, most, calls, what.c_str());
+    EXPECT_LT(most, 200) << name;
+    // The budget is the integrator's: restarting from the state it left
+    // does not renew it.
+    try {
+      integrator.step_to(s, s.t + 1e-3);
+      ADD_FAILURE() << name << ": a restart after the budget was spent went on";
+    } catch (const IntegrationError& e) {
+      EXPECT_NE(std::string(e.what()).find("max_steps"), std::string::npos) << e.what();
+      EXPECT_EQ(e.summary().steps, 400) << name;
+    }
+  };
+  IdaOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  o.max_steps = 400;
+  IdaIntegrator ida(bar.system, o);
+  check(ida, "IDA");
+  ArkodeOptions a;
+  a.rtol = 1e-10;
+  a.atol = 1e-13;
+  a.max_steps = 400;
+  ArkodeIntegrator ark(bar.system, a);
+  check(ark, "ARKODE");
+}
+
+TEST(Sundials, RunsThatCannotFinishEndWithAnErrorNamingMaxSteps) {
+  FallingBar bar;
+  // max_step 1e-12 (today ARKODE steps until killed): refused at once, no
+  // step taken.
+  ArkodeOptions a;
+  a.max_step = 1e-12;
+  ArkodeIntegrator ark(bar.system, a);
+  std::string what = failure_to_reach(ark, bar.zero);
+  std::printf("%s\n", what.c_str());
+  EXPECT_EQ(what.rfind("ARKODE: max_step = 1e-12 needs at least 1e+11 steps to reach t = 0.1", 0), 0u) << what;
+  EXPECT_NE(what.find("integrator.max_steps"), std::string::npos) << what;
+  EXPECT_EQ(ark.summary().steps, 0);
+  IdaOptions o;
+  o.max_step = 1e-12;
+  IdaIntegrator ida(bar.system, o);
+  what = failure_to_reach(ida, bar.zero);
+  EXPECT_EQ(what.rfind("IDA: max_step = 1e-12 needs at least", 0), 0u) << what;
+
+  // rtol 1e-12: steps too small to finish within a budget of 200.
+  IdaOptions tight_ida;
+  tight_ida.rtol = 1e-12;
+  tight_ida.atol = 1e-15;
+  tight_ida.max_steps = 200;
+  IdaIntegrator ida2(bar.system, tight_ida);
+  what = failure_to_reach(ida2, bar.zero);
+  EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK)"), std::string::npos) << what;
+  EXPECT_NE(what.find("max_steps"), std::string::npos) << what;
+  EXPECT_EQ(ida2.summary().steps, 200);
+  ArkodeOptions tight_ark;
+  tight_ark.rtol = 1e-12;
+  tight_ark.atol = 1e-15;
+  tight_ark.max_steps = 200;
+  ArkodeIntegrator ark2(bar.system, tight_ark);
+  what = failure_to_reach(ark2, bar.zero);
+  EXPECT_NE(what.find("ARKStepEvolve failed with flag -1 (ARK_TOO_MUCH_WORK)"), std::string::npos) << what;
+  EXPECT_NE(what.find("max_steps"), std::string::npos) << what;
+  EXPECT_EQ(ark2.summary().steps, 200);
+}
+
+TEST(Sundials, AStepThatMustFallBelowMinStepEndsTheRun) {
+  // rtol 1e-10 needs steps far below 1e-3 here (about 1e-5, see the budget
+  // test above): a floor of 1e-3 makes the error test fail at the floor.
+  FallingBar bar;
+  IdaOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  o.min_step = 1e-3;
+  IdaIntegrator ida(bar.system, o);
+  std::string what = failure_to_reach(ida, bar.zero);
+  std::printf("%s\n", what.c_str());
+  EXPECT_NE(what.find("IDA_ERR_FAIL"), std::string::npos) << what;
+  EXPECT_NE(what.find("the step is at its floor min_step = 0.001 (integrator.min_step)"), std::string::npos) << what;
+  ArkodeOptions a;
+  a.rtol = 1e-10;
+  a.atol = 1e-13;
+  a.min_step = 1e-3;
+  ArkodeIntegrator ark(bar.system, a);
+  what = failure_to_reach(ark, bar.zero);
+  std::printf("%s\n", what.c_str());
+  EXPECT_NE(what.find("ARK_ERR_FAILURE"), std::string::npos) << what;
+  EXPECT_NE(what.find("the step is at its floor min_step = 0.001 (integrator.min_step)"), std::string::npos) << what;
 }
 
 TEST(Sundials, AbsurdTolerancesEndInAnErrorNamingTheFunction) {
@@ -244,6 +355,16 @@ TEST(Sundials, OptionsAreKeptAndInvalidOnesAreErrorsNamingTheOption) {
   bad_ark.max_steps = 0;
   EXPECT_EQ(ark_error(bad_ark).rfind("ArkodeOptions::max_steps: ", 0), 0u) << ark_error(bad_ark);
   bad_ark = ArkodeOptions{};
+  bad_ark.min_step = -1;
+  EXPECT_EQ(ark_error(bad_ark).rfind("ArkodeOptions::min_step: ", 0), 0u) << ark_error(bad_ark);
+  bad_ida = IdaOptions{};
+  bad_ida.max_step = 1e-4;
+  bad_ida.min_step = 1e-3;
+  EXPECT_EQ(ida_error(bad_ida).rfind("IdaOptions::min_step: must be <= max_step", 0), 0u) << ida_error(bad_ida);
+  bad_ida = IdaOptions{};
+  bad_ida.max_steps = 0;
+  EXPECT_EQ(ida_error(bad_ida).rfind("IdaOptions::max_steps: ", 0), 0u) << ida_error(bad_ida);
+  bad_ark = ArkodeOptions{};
   bad_ark.fixed_step = -1e-3;
   EXPECT_EQ(ark_error(bad_ark).rfind("ArkodeOptions::fixed_step: ", 0), 0u) << ark_error(bad_ark);
 }
@@ -265,6 +386,7 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
     IdaOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
+    o.atol_velocity = 1e-10;  // the velocities, where the fast modes show, held as tightly
     IdaIntegrator ida(bar.system, o);
     State s{0.0, bar.zero, bar.zero};
     ida.step_to(s, 0.05);
@@ -280,6 +402,7 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
     IdaOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
+    o.atol_velocity = 1e-10;  // the velocities, where the fast modes show, held as tightly
     IdaIntegrator ida(bar.system, o);
     State s{0.0, bar.zero, bar.zero};
     ida.step_to(s, 0.1);  // an output on the way must not matter
@@ -300,6 +423,7 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
     ArkodeOptions o;
     o.rtol = 1e-8;
     o.atol = 1e-10;
+    o.atol_velocity = 1e-10;  // the velocities, where the fast modes show, held as tightly
     ArkodeIntegrator ark(bar.system, o);
     State s{0.0, bar.zero, bar.zero};
     ark.step_to(s, 0.1);
@@ -314,7 +438,9 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   // that carry it (omega_1 h ~ 5e-4; the faster modes that gravity's sudden
   // start excites are damped away). Measured: 3e-4 of the displacement; it
   // is held to 2e-3, IDA against ARKODE at rtol 1e-8 to 1e-6 (measured 3e-8;
-  // the velocities, where the fast modes show, 3e-6, held to 3e-5).
+  // the velocities, where the fast modes show, 3e-6, held to 3e-5, with
+  // atol_velocity = atol: the default, 150 times larger here, leaves the
+  // fast modes' velocities to each integrator's own damping, 5e-5 apart).
   Eigen::VectorXd u_eul = bar.zero, v_eul = bar.zero;
   auto klu = make_klu_solver();
   ImplicitEuler euler(bar.system, {1e-4, true, 1e-10, 20});
@@ -444,17 +570,19 @@ TEST(Sundials, DissipatedEnergyClosesTheEnergyBalanceOfDampedSteppers) {
 
 TEST(Sundials, DampedSteppingKeepsTheStepLimitAndItsMessage) {
   // With damping IDA and ARKODE step one internal step at a time: the step
-  // limit per step_to call and its message stay those of the normal mode.
+  // budget and its message stay those of the normal mode.
   FallingBar bar(2.0, 0.002);
   IdaOptions o;
-  o.max_step = 1e-6;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
   o.max_steps = 20;
   IdaIntegrator ida(bar.system, o);
   std::string what = failure_to_reach(ida, bar.zero);
   EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK) at t = "), std::string::npos) << what;
   EXPECT_NE(what.find("after 20 steps"), std::string::npos) << what;
   ArkodeOptions a;
-  a.max_step = 1e-6;
+  a.rtol = 1e-10;
+  a.atol = 1e-13;
   a.max_steps = 20;
   ArkodeIntegrator ark(bar.system, a);
   what = failure_to_reach(ark, bar.zero);
@@ -519,9 +647,16 @@ void expect_continuation_and_restart(FallingBar& bar, const Options& options) {
 }
 
 TEST(Sundials, StepToContinuesFromItsOwnStateAndRestartsFromAnyOther) {
+  // The nudge of ARKODE's dense output is of the order of the velocity
+  // tolerance: with atol_velocity = atol it measured 2e-10 (bound 1e-8),
+  // with the default atol_velocity (150 times larger on this bar) 2e-8.
   FallingBar bar;
-  expect_continuation_and_restart<IdaIntegrator>(bar, IdaOptions{});
-  expect_continuation_and_restart<ArkodeIntegrator>(bar, ArkodeOptions{});
+  IdaOptions ida;
+  ida.atol_velocity = ida.atol;
+  expect_continuation_and_restart<IdaIntegrator>(bar, ida);
+  ArkodeOptions ark;
+  ark.atol_velocity = ark.atol;
+  expect_continuation_and_restart<ArkodeIntegrator>(bar, ark);
 }
 
 TEST(Sundials, IdaAndArkodeStartTheSameFromANonZeroState) {

@@ -66,14 +66,17 @@ void run_compare(const Problem& problem, const std::string& out_dir) {
   const Scene& scene = problem.scene;
   const IntegratorSpec& base = scene.integrator;
   const double every = scene.time.output_every;
-  // atol follows rtol in the scene's proportion.
+  // atol (and atol_velocity when the scene gives one; otherwise its default
+  // rule follows atol) follow rtol in the scene's proportion.
   const double atol_per_rtol = base.atol / base.rtol;
+  const double atol_velocity_per_rtol = base.atol_velocity / base.rtol;
 
   IntegratorSpec reference_spec;
   reference_spec.method = IntegratorSpec::Method::arkode;
   reference_spec.tangent = base.tangent;
   reference_spec.rtol = 1e-10;
   reference_spec.atol = 1e-10 * atol_per_rtol;
+  reference_spec.atol_velocity = 1e-10 * atol_velocity_per_rtol;
   reference_spec.max_step = base.max_step;
 
   std::vector<Case> cases;
@@ -93,6 +96,7 @@ void run_compare(const Problem& problem, const std::string& out_dir) {
       s.method = method;
       s.rtol = std::pow(10.0, -k);
       s.atol = s.rtol * atol_per_rtol;
+      s.atol_velocity = s.rtol * atol_velocity_per_rtol;
       char p[32];
       std::snprintf(p, sizeof p, "rtol=1e-%d", k);
       cases.push_back({method == IntegratorSpec::Method::ida ? "ida" : "arkode", p, s});

@@ -57,8 +57,9 @@ int main() {
     // to its largest sag (twice the static one) in a few seconds. Euler is
     // first order and damps: at dt = 1e-5 it is within 0.2 % of the adaptive
     // methods here (at 1e-4, 2.4 %). The sudden load also excites stiff
-    // axial and higher bending modes, which the adaptive methods resolve to
-    // their tolerances: rtol 1e-5 with atol 1e-8 (m, m/s) keeps that cheap.
+    // axial and higher bending modes; rtol 1e-5 with atol 1e-8 m (and the
+    // default velocity tolerance, atol * c / h) leaves the ones the mesh does
+    // not resolve alone.
     const double t_end = 5e-3;
     bbfem::ImplicitEulerOptions euler;
     euler.dt = 1e-5;

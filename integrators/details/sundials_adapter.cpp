@@ -114,6 +114,14 @@ IntegratorSummary Adapter::summary() const {
 void Adapter::fail(const char* function, int flag) {
   const double t = started_ ? current_time() : last_.t;
   const IntegratorSummary s = summary();
+  // ARKODE returns a failure at the floor without a message of its own.
+  if (started_ && settings.min_step > 0 && flag != too_much_work_flag() &&
+      current_step() <= settings.min_step * (1 + 1e-9)) {
+    std::ostringstream floor;
+    floor << (message.text.empty() ? "" : "; ") << "the step is at its floor min_step = " << settings.min_step
+          << " (integrator.min_step)";
+    message.text += floor.str();
+  }
   throw IntegrationError(solve_failure(function, flag, flag_name(flag), t, s, message, guard), t, s);
 }
 
@@ -127,7 +135,7 @@ std::string budget_spent(long max_steps) {
 }
 }  // namespace
 
-void Adapter::fail_budget(const std::string& why) {
+void Adapter::fail_unreachable(const std::string& why) {
   const double t = started_ ? current_time() : last_.t;
   const IntegratorSummary s = summary();
   std::ostringstream m;
@@ -139,7 +147,11 @@ void Adapter::solve(double t_out, bool one_step, double* t_reached) {
   // SUNDIALS limits the steps of one call: give it what is left of the run's
   // budget, so that max_steps bounds the whole run.
   const long left = settings.max_steps - total_steps();
-  if (left <= 0) fail_budget(budget_spent(settings.max_steps));
+  if (left <= 0) {
+    // As SUNDIALS would report it (one-step mode takes one step a call).
+    message.text = budget_spent(settings.max_steps);
+    fail(solve_function(), too_much_work_flag());
+  }
   set_step_limit(left);
   const int flag = advance(t_out, one_step, t_reached);
   guard.rethrow_if_any();
@@ -201,7 +213,7 @@ void Adapter::step_to(State& state, double t_out) {
       why << "max_step = " << settings.max_step << " needs at least " << needed << " steps to reach t = " << t_out
           << ", more than the " << left << " left of the step budget (max_steps " << settings.max_steps
           << "); raise integrator.max_steps or max_step";
-      fail_budget(why.str());
+      fail_unreachable(why.str());
     }
   }
   if (t_out > state.t) {

@@ -101,6 +101,8 @@ class Adapter {
   virtual int dense(double t, N_Vector out) = 0;
   virtual double current_time() const = 0;
   virtual long current_steps() const = 0;
+  /// The step size being attempted (IDAGetCurrentStep, ARKStepGetCurrentStep).
+  virtual double current_step() const = 0;
   /// Limits the steps of the next solve call (IDASetMaxNumSteps,
   /// ARKStepSetMaxNumSteps: SUNDIALS counts them per call).
   virtual void set_step_limit(long steps) = 0;
@@ -119,8 +121,8 @@ class Adapter {
  private:
   /// Steps taken over the integrator's life (every restart included).
   long total_steps() const;
-  /// Throws the IntegrationError of the spent step budget.
-  [[noreturn]] void fail_budget(const std::string& why);
+  /// Throws the IntegrationError of a t_out the step budget cannot reach.
+  [[noreturn]] void fail_unreachable(const std::string& why);
   /// One solve call with the per-call step limit set to what is left of the
   /// budget.
   void solve(double t_out, bool one_step, double* t_reached);
