@@ -57,7 +57,10 @@ def main():
                     if signed_volume(*(vertices[v] for v in t)) < 0:
                         t[2], t[3] = t[3], t[2]
                     tets.append(t)
-    print("MeshVersionFormatted 2\nDimension 3\nVertices\n%d" % len(vertices))
+    print("MeshVersionFormatted 2")
+    print("# jittered_box_mesh.py %s --jitter %g --seed %d" %
+          (" ".join("%g" % x for x in a.size + a.cells), a.jitter, a.seed))
+    print("Dimension 3\nVertices\n%d" % len(vertices))
     for x in vertices:
         print("%.17g %.17g %.17g 0" % tuple(x))
     print("Tetrahedra\n%d" % len(tets))
