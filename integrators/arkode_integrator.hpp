@@ -30,6 +30,11 @@
 // steps; jacobian_every_step sets it up at every step with a fresh K
 // (ARKStepSetLSetupFrequency(1), jok ignored).
 //
+// Error control: ARKStepSVtolerances, atol on u and atol_velocity on v (by
+// default atol times a frequency of the mesh: velocity_tolerance.hpp);
+// max_steps bounds the steps of the integrator's whole life and min_step is
+// ARKStepSetMinStep, a floor at which a failing step ends the run.
+//
 // Each fi evaluation computes f(u) afresh, so the corotational rotations
 // are refreshed at every Newton iteration.
 //

@@ -20,6 +20,11 @@
 // resolves only the low modes; an unresolved stiff mode whose h omega falls
 // in such a band would grow, so orders above 2 are only for damped scenes.
 //
+// Error control: IDASVtolerances, atol on u and atol_velocity on v (by
+// default atol times a frequency of the mesh: velocity_tolerance.hpp);
+// max_steps bounds the steps of the integrator's whole life and min_step is
+// IDASetMinStep, a floor at which a failing step ends the run.
+//
 // Each residual evaluation computes f(u) afresh, so the corotational
 // rotations are refreshed at every Newton iteration; the Jacobian callback
 // evaluates the tangent K(u). IDA reuses a factored Newton matrix while

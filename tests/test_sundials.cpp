@@ -166,7 +166,11 @@ TEST(Sundials, RunsThatCannotFinishEndWithAnErrorNamingMaxSteps) {
   ArkodeIntegrator ark(bar.system, a);
   std::string what = failure_to_reach(ark, bar.zero);
   std::printf("%s\n", what.c_str());
-  EXPECT_EQ(what.rfind("ARKODE: max_step = 1e-12 needs at least 1e+11 steps to reach t = 0.1", 0), 0u) << what;
+  EXPECT_EQ(what.rfind("ARKODE: max_step = 1e-12 needs at least 1e+11 steps from t = 0 to t = 0.1, more than "
+                       "the 1000000 left of the step budget (max_steps 1000000)",
+                       0),
+            0u)
+      << what;
   EXPECT_NE(what.find("integrator.max_steps"), std::string::npos) << what;
   EXPECT_EQ(ark.summary().steps, 0);
   IdaOptions o;

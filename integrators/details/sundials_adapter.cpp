@@ -40,8 +40,9 @@ void validate_common(const std::string& options, const CommonSettings& o) {
           "must be > 0 and finite, or 0 for the default (see velocity_tolerance.hpp)");
   require(o.max_step >= 0 && finite(o.max_step), "max_step", "must be >= 0 (0: no limit)");
   require(o.min_step >= 0 && finite(o.min_step), "min_step", "must be >= 0 (0: no floor)");
-  require(o.max_step == 0 || o.min_step <= o.max_step, "min_step",
-          "must be <= max_step (" + std::to_string(o.max_step) + ")");
+  std::ostringstream max_step;
+  max_step << "must be <= max_step (" << o.max_step << ")";
+  require(o.max_step == 0 || o.min_step <= o.max_step, "min_step", max_step.str());
   require(o.max_steps >= 1, "max_steps", "must be >= 1");
 }
 
@@ -137,10 +138,7 @@ std::string budget_spent(long max_steps) {
 
 void Adapter::fail_unreachable(const std::string& why) {
   const double t = started_ ? current_time() : last_.t;
-  const IntegratorSummary s = summary();
-  std::ostringstream m;
-  m << name_ << ": " << why << " at t = " << t << ", after " << s.steps << " steps";
-  throw IntegrationError(m.str(), t, s);
+  throw IntegrationError(name_ + ": " + why, t, summary());
 }
 
 void Adapter::solve(double t_out, bool one_step, double* t_reached) {
@@ -210,9 +208,9 @@ void Adapter::step_to(State& state, double t_out) {
     const long left = settings.max_steps - total_steps();
     if (needed > left) {
       std::ostringstream why;
-      why << "max_step = " << settings.max_step << " needs at least " << needed << " steps to reach t = " << t_out
-          << ", more than the " << left << " left of the step budget (max_steps " << settings.max_steps
-          << "); raise integrator.max_steps or max_step";
+      why << "max_step = " << settings.max_step << " needs at least " << needed << " steps from t = " << state.t
+          << " to t = " << t_out << ", more than the " << left << " left of the step budget (max_steps "
+          << settings.max_steps << "); raise integrator.max_steps or integrator.max_step";
       fail_unreachable(why.str());
     }
   }

@@ -4,7 +4,11 @@
 // the stepping loop that integrates the damping work over every internal
 // step, the failure that names the function, its flag and the counters, the
 // force and tangent evaluations behind the residual / right-hand side and the
-// Newton matrices, and the summary that stays cumulative over restarts.
+// Newton matrices, the summary that stays cumulative over restarts, the
+// tolerance vector [atol; atol_velocity] and the step budget of the whole
+// run: SUNDIALS limits the steps of one solver call, so each call gets what
+// is left of max_steps (and a t_out that steps of max_step cannot reach
+// within it fails before stepping).
 //
 // Each adapter derives from Adapter (its Impl) and supplies the hooks: how
 // to (re)start at a state, one call of its solve function, its current
