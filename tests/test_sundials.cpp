@@ -111,6 +111,18 @@ TEST(Sundials, IdaStepLimitEndsInAnErrorNamingTheFunctionAndCounters) {
   EXPECT_NE(what.find("error-test failures"), std::string::npos) << what;
 }
 
+/// Options for IDA or ARKODE with the given tolerances and limits.
+template <typename Options>
+Options limits(double rtol, double atol, double max_step, double min_step, long max_steps) {
+  Options o;
+  o.rtol = rtol;
+  o.atol = atol;
+  o.max_step = max_step;
+  o.min_step = min_step;
+  o.max_steps = max_steps;
+  return o;
+}
+
 TEST(Sundials, MaxStepsIsABudgetForTheWholeRunOverEveryCallAndRestart) {
   // Output intervals of 0.1 ms at rtol 1e-10: every call takes far fewer
   // steps than the budget of 400 (measured below), so a per-call limit
@@ -143,85 +155,63 @@ TEST(Sundials, MaxStepsIsABudgetForTheWholeRunOverEveryCallAndRestart) {
       EXPECT_EQ(e.summary().steps, 400) << name;
     }
   };
-  IdaOptions o;
-  o.rtol = 1e-10;
-  o.atol = 1e-13;
-  o.max_steps = 400;
-  IdaIntegrator ida(bar.system, o);
+  IdaIntegrator ida(bar.system, limits<IdaOptions>(1e-10, 1e-13, 0, 0, 400));
   check(ida, "IDA");
-  ArkodeOptions a;
-  a.rtol = 1e-10;
-  a.atol = 1e-13;
-  a.max_steps = 400;
-  ArkodeIntegrator ark(bar.system, a);
+  ArkodeIntegrator ark(bar.system, limits<ArkodeOptions>(1e-10, 1e-13, 0, 0, 400));
   check(ark, "ARKODE");
+}
+
+/// The failure of Integrator(options).step_to(0.1) from rest, and its steps.
+template <typename Integrator, typename Options>
+std::string failure_with(FallingBar& bar, const Options& options, long* steps) {
+  Integrator integrator(bar.system, options);
+  const std::string what = failure_to_reach(integrator, bar.zero);
+  *steps = integrator.summary().steps;
+  std::printf("%s\n", what.c_str());
+  return what;
 }
 
 TEST(Sundials, RunsThatCannotFinishEndWithAnErrorNamingMaxSteps) {
   FallingBar bar;
-  // max_step 1e-12 (today ARKODE steps until killed): refused at once, no
-  // step taken.
-  ArkodeOptions a;
-  a.max_step = 1e-12;
-  ArkodeIntegrator ark(bar.system, a);
-  std::string what = failure_to_reach(ark, bar.zero);
-  std::printf("%s\n", what.c_str());
+  long steps = -1;
+  // max_step 1e-12 (ARKODE stepped until killed): refused at once, no step
+  // taken.
+  std::string what =
+      failure_with<ArkodeIntegrator>(bar, limits<ArkodeOptions>(1e-6, 1e-9, 1e-12, 0, 1000000), &steps);
   EXPECT_EQ(what.rfind("ARKODE: max_step = 1e-12 needs at least 1e+11 steps from t = 0 to t = 0.1, more than "
                        "the 1000000 left of the step budget (max_steps 1000000)",
                        0),
             0u)
       << what;
   EXPECT_NE(what.find("integrator.max_steps"), std::string::npos) << what;
-  EXPECT_EQ(ark.summary().steps, 0);
-  IdaOptions o;
-  o.max_step = 1e-12;
-  IdaIntegrator ida(bar.system, o);
-  what = failure_to_reach(ida, bar.zero);
+  EXPECT_EQ(steps, 0);
+  what = failure_with<IdaIntegrator>(bar, limits<IdaOptions>(1e-6, 1e-9, 1e-12, 0, 1000000), &steps);
   EXPECT_EQ(what.rfind("IDA: max_step = 1e-12 needs at least", 0), 0u) << what;
+  EXPECT_EQ(steps, 0);
 
   // rtol 1e-12: steps too small to finish within a budget of 200.
-  IdaOptions tight_ida;
-  tight_ida.rtol = 1e-12;
-  tight_ida.atol = 1e-15;
-  tight_ida.max_steps = 200;
-  IdaIntegrator ida2(bar.system, tight_ida);
-  what = failure_to_reach(ida2, bar.zero);
+  what = failure_with<IdaIntegrator>(bar, limits<IdaOptions>(1e-12, 1e-15, 0, 0, 200), &steps);
   EXPECT_NE(what.find("IDASolve failed with flag -1 (IDA_TOO_MUCH_WORK)"), std::string::npos) << what;
   EXPECT_NE(what.find("max_steps"), std::string::npos) << what;
-  EXPECT_EQ(ida2.summary().steps, 200);
-  ArkodeOptions tight_ark;
-  tight_ark.rtol = 1e-12;
-  tight_ark.atol = 1e-15;
-  tight_ark.max_steps = 200;
-  ArkodeIntegrator ark2(bar.system, tight_ark);
-  what = failure_to_reach(ark2, bar.zero);
+  EXPECT_EQ(steps, 200);
+  what = failure_with<ArkodeIntegrator>(bar, limits<ArkodeOptions>(1e-12, 1e-15, 0, 0, 200), &steps);
   EXPECT_NE(what.find("ARKStepEvolve failed with flag -1 (ARK_TOO_MUCH_WORK)"), std::string::npos) << what;
   EXPECT_NE(what.find("max_steps"), std::string::npos) << what;
-  EXPECT_EQ(ark2.summary().steps, 200);
+  EXPECT_EQ(steps, 200);
 }
 
 TEST(Sundials, AStepThatMustFallBelowMinStepEndsTheRun) {
   // rtol 1e-10 needs steps far below 1e-3 here (about 1e-5, see the budget
   // test above): a floor of 1e-3 makes the error test fail at the floor.
   FallingBar bar;
-  IdaOptions o;
-  o.rtol = 1e-10;
-  o.atol = 1e-13;
-  o.min_step = 1e-3;
-  IdaIntegrator ida(bar.system, o);
-  std::string what = failure_to_reach(ida, bar.zero);
-  std::printf("%s\n", what.c_str());
+  long steps = -1;
+  const char* floor = "the step is at its floor min_step = 0.001 (integrator.min_step)";
+  std::string what = failure_with<IdaIntegrator>(bar, limits<IdaOptions>(1e-10, 1e-13, 0, 1e-3, 1000000), &steps);
   EXPECT_NE(what.find("IDA_ERR_FAIL"), std::string::npos) << what;
-  EXPECT_NE(what.find("the step is at its floor min_step = 0.001 (integrator.min_step)"), std::string::npos) << what;
-  ArkodeOptions a;
-  a.rtol = 1e-10;
-  a.atol = 1e-13;
-  a.min_step = 1e-3;
-  ArkodeIntegrator ark(bar.system, a);
-  what = failure_to_reach(ark, bar.zero);
-  std::printf("%s\n", what.c_str());
+  EXPECT_NE(what.find(floor), std::string::npos) << what;
+  what = failure_with<ArkodeIntegrator>(bar, limits<ArkodeOptions>(1e-10, 1e-13, 0, 1e-3, 1000000), &steps);
   EXPECT_NE(what.find("ARK_ERR_FAILURE"), std::string::npos) << what;
-  EXPECT_NE(what.find("the step is at its floor min_step = 0.001 (integrator.min_step)"), std::string::npos) << what;
+  EXPECT_NE(what.find(floor), std::string::npos) << what;
 }
 
 TEST(Sundials, AbsurdTolerancesEndInAnErrorNamingTheFunction) {

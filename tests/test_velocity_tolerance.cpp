@@ -79,6 +79,17 @@ double log_log_slope(const std::vector<double>& x, const std::vector<double>& y)
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
+/// The InputError of Integrator(system, options), or "accepted".
+template <typename Integrator, typename Options>
+std::string construction_error(MechanicalSystem& system, const Options& options) {
+  try {
+    Integrator integrator(system, options);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 }  // namespace
 
 TEST(VelocityTolerance, DefaultIsAtolTimesPWaveSpeedOverTheMeanElementSize) {
@@ -119,19 +130,10 @@ TEST(VelocityTolerance, IntegratorsUseTheDefaultUnlessGivenOne) {
   // Invalid values name the option.
   for (double bad : {-1e-3, std::nan(""), HUGE_VAL}) {
     o.atol_velocity = bad;
-    try {
-      IdaIntegrator ida(bar.system, o);
-      ADD_FAILURE() << "atol_velocity " << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("IdaOptions::atol_velocity: ", 0), 0u) << e.what();
-    }
     a.atol_velocity = bad;
-    try {
-      ArkodeIntegrator ark(bar.system, a);
-      ADD_FAILURE() << "atol_velocity " << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("ArkodeOptions::atol_velocity: ", 0), 0u) << e.what();
-    }
+    EXPECT_EQ(construction_error<IdaIntegrator>(bar.system, o).rfind("IdaOptions::atol_velocity: ", 0), 0u) << bad;
+    EXPECT_EQ(construction_error<ArkodeIntegrator>(bar.system, a).rfind("ArkodeOptions::atol_velocity: ", 0), 0u)
+        << bad;
   }
 }
 
