@@ -584,6 +584,9 @@ const Malformed kMalformed[] = {
          "time": {"end": 1, "output_every": 0.5})"),
      "integrator.max_steps: time.end / dt = 1 / 0.0001 needs 10000 steps, more than the step budget of 1000; "
      "raise integrator.max_steps or integrator.dt"},
+    {"integrator_budget_generalized_alpha", with(R"("integrator": {"method": "generalized-alpha", "dt": 0.01,
+         "max_steps": 99}, "time": {"end": 1, "output_every": 0.5})"),
+     "integrator.max_steps: time.end / dt = 1 / 0.01 needs 100 steps, more than the step budget of 99"},
     {"integrator_budget_max_step", with(R"("integrator": {"method": "arkode", "max_step": 1e-12},
          "time": {"end": 0.1, "output_every": 0.01})"),
      "integrator.max_steps: time.end / max_step = 0.1 / 1e-12 needs at least 100000000000 steps, more than the "

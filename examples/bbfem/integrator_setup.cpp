@@ -59,6 +59,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.rho_inf = spec.rho_inf;
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
+      o.control.max_steps = spec.max_steps;
       return o;
     }
     case IntegratorSpec::Method::static_solve: break;
@@ -141,31 +142,30 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"internal_force", "f(u_{n+1-alpha_f})"},
                   {"tol", o.tol},
                   {"max_newton_iterations", o.max_iterations},
+                  {"max_steps", o.control.max_steps},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, IdaOptions>) {
-          nlohmann::json s =
-              step_control_settings(o, dynamic_cast<const IdaIntegrator&>(integrator).options());
+          nlohmann::json s = step_control_settings(o, dynamic_cast<const IdaIntegrator&>(integrator).options());
           s.update({{"max_order", o.max_order},
-                  {"linear_solver", linear_solver_key(integrator)},
-                  {"newton_systems", newton_systems(o.full2n)},
-                  {"jacobian", o.jacobian_every_step ? "every step"
-                                                     : "when cj changes by a factor outside (0.6, 1.67) or "
-                                                       "Newton fails (SUNDIALS default)"},
-                  {"max_inverted_elements", o.max_inverted_elements}});
+                    {"linear_solver", linear_solver_key(integrator)},
+                    {"newton_systems", newton_systems(o.full2n)},
+                    {"jacobian", o.jacobian_every_step ? "every step"
+                                                       : "when cj changes by a factor outside (0.6, 1.67) or "
+                                                         "Newton fails (SUNDIALS default)"},
+                    {"max_inverted_elements", o.max_inverted_elements}});
           return s;
         } else {
-          nlohmann::json s =
-              step_control_settings(o, dynamic_cast<const ArkodeIntegrator&>(integrator).options());
+          nlohmann::json s = step_control_settings(o, dynamic_cast<const ArkodeIntegrator&>(integrator).options());
           s.update({{"table", o.table},
-                              {"order", integrator.summary().last_order},
-                              {"linear_solver", linear_solver_key(integrator)},
-                              {"newton_systems", newton_systems(o.full2n)},
-                              {"mass_matrix", "diag(I, M) factored once"},
-                              {"jacobian", o.jacobian_every_step
-                                               ? "every step"
-                                               : "ARKODE default (K every 51 steps or after a convergence failure; "
-                                                 "setup every 20 steps or when gamma changes by more than 20%)"},
-                              {"max_inverted_elements", o.max_inverted_elements}});
+                    {"order", integrator.summary().last_order},
+                    {"linear_solver", linear_solver_key(integrator)},
+                    {"newton_systems", newton_systems(o.full2n)},
+                    {"mass_matrix", "diag(I, M) factored once"},
+                    {"jacobian", o.jacobian_every_step
+                                     ? "every step"
+                                     : "ARKODE default (K every 51 steps or after a convergence failure; "
+                                       "setup every 20 steps or when gamma changes by more than 20%)"},
+                    {"max_inverted_elements", o.max_inverted_elements}});
           if (o.fixed_step > 0) s["fixed_step"] = o.fixed_step;
           return s;
         }
