@@ -1,6 +1,7 @@
 // The shared Newton solver (linalg/newton.hpp) on small problems with known
 // solutions: quadratic convergence, the line search that rescues a
-// divergent full step, single-iteration mode, and its failures.
+// divergent full step and never accepts an increase, the relative,
+// absolute, update and stall tests, single-iteration mode, and its failures.
 #include <bbfem/linalg/newton.hpp>
 #include <bbfem/util/error.hpp>
 
@@ -130,12 +131,156 @@ TEST(Newton, AStallOnTheRoundOffFloorIsConvergence) {
   Eigen::VectorXd x = Eigen::VectorXd::Constant(1, 0.5);
   const NewtonResult r = solve_newton(p, x, o);
   EXPECT_TRUE(r.stalled);
+  EXPECT_EQ(r.converged_by, NewtonTest::stall);
   EXPECT_LT(std::abs(x[0]), 3e-10);
   // A floor above stall_factor * tol is not convergence.
   o.stall_factor = 1;
   NoisyAtan q;
   Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 0.5);
   EXPECT_THROW(solve_newton(q, y, o), SolverError);
+}
+
+/// atan(x) = 0 with its potential Pi(x) = x atan(x) - ln(1 + x^2) / 2
+/// (Pi' = atan), which records the potential at every accepted iterate.
+class AtanWithPotential final : public NewtonProblem {
+ public:
+  void residual(const Eigen::VectorXd& x, Eigen::VectorXd& g) override {
+    if (x.cwiseAbs().maxCoeff() > limit) throw StateError("out of range");
+    g = x.array().atan();
+  }
+  void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) override {
+    accepted.push_back(potential(x));
+    d_ = 1 / (1 + x.array() * x.array());
+    if (g) residual(x, *g);
+  }
+  void solve(Eigen::VectorXd& rhs) override { rhs.array() /= d_.array(); }
+  bool merit(const Eigen::VectorXd& x, double& value) override {
+    value = potential(x);
+    return true;
+  }
+  static double potential(const Eigen::VectorXd& x) {
+    return (x.array() * x.array().atan() - 0.5 * (1 + x.array() * x.array()).log()).sum();
+  }
+  double limit = 1e300;
+  std::vector<double> accepted;
+
+ private:
+  Eigen::ArrayXd d_;
+};
+
+TEST(Newton, TheLineSearchNeverRaisesThePotential) {
+  // From x = 3 the full step lands at -9.5, where the potential is higher:
+  // every accepted iterate must lower it.
+  AtanWithPotential p;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(2, 3.0);
+  NewtonOptions o;
+  o.tol = 1e-12;
+  const NewtonResult r = solve_newton(p, x, o);
+  EXPECT_LT(x.norm(), 1e-12);
+  EXPECT_GT(r.line_search_halvings, 0);
+  ASSERT_GE(p.accepted.size(), 3u);
+  for (std::size_t k = 1; k < p.accepted.size(); ++k) EXPECT_LE(p.accepted[k], p.accepted[k - 1]) << k;
+  // A trial that cannot be evaluated (StateError) is a rejected trial.
+  AtanWithPotential q;
+  q.limit = 5;  // the full step to -9.5 throws
+  Eigen::VectorXd y = Eigen::VectorXd::Constant(2, 3.0);
+  EXPECT_NO_THROW(solve_newton(q, y, o));
+  EXPECT_LT(y.norm(), 1e-12);
+}
+
+/// g(x) = x - 1 with an update that points the wrong way (+g): no trial of
+/// the line search decreases anything.
+class WrongWay final : public NewtonProblem {
+ public:
+  void residual(const Eigen::VectorXd& x, Eigen::VectorXd& g) override { g = x.array() - 1; }
+  void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) override {
+    if (g) residual(x, *g);
+  }
+  void solve(Eigen::VectorXd& rhs) override { rhs = -rhs; }
+};
+
+TEST(Newton, ALineSearchWithoutDecreaseFailsTheIterationAndKeepsX) {
+  WrongWay p;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(3, 2.0);
+  try {
+    solve_newton(p, x, NewtonOptions{});
+    FAIL() << "expected a SolverError";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("line search found no decrease of the residual norm in 6 halvings"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(x, Eigen::VectorXd::Constant(3, 2.0));  // no trial was taken
+}
+
+/// g(x) = c (x - a) computed as c x - c a: at the root, g is the round-off of
+/// two terms of size c |a|, which residual_scale reports (or not).
+class RoundOff final : public NewtonProblem {
+ public:
+  RoundOff(double c, double a, bool scale) : c_(c), a_(a), scale_(scale) {}
+  void residual(const Eigen::VectorXd& x, Eigen::VectorXd& g) override {
+    // c x - c a cancels to its round-off, here made explicit: up to 1e-15 c a.
+    g = (c_ * x.array() - c_ * a_) + 1e-15 * c_ * a_ * std::sin(++count_);
+  }
+  void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) override {
+    if (g) residual(x, *g);
+  }
+  void solve(Eigen::VectorXd& rhs) override { rhs /= c_; }
+  double residual_scale(const Eigen::VectorXd& x) override {
+    return scale_ ? (c_ * x.array().abs() + c_ * std::abs(a_)).matrix().norm() : 0.0;
+  }
+
+ private:
+  double c_, a_;
+  bool scale_;
+  long count_ = 0;
+};
+
+TEST(Newton, RoundOffCountsAsConvergedByTheAbsoluteTest) {
+  // The start is near the root, so tol ||g0|| lies below the round-off of
+  // g: only the absolute test can end the solve (the case of a stiff body
+  // near equilibrium).
+  NewtonOptions o;
+  o.step_tol = 0;  // the update test would end it too (next test)
+  o.max_iterations = 10;
+  RoundOff p(1e10, 0.3, true);
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(4, 0.3 + 1e-12);
+  const NewtonResult r = solve_newton(p, x, o);
+  EXPECT_EQ(r.converged_by, NewtonTest::absolute);
+  EXPECT_LE(r.iterations, 2);
+  EXPECT_LT((x.array() - 0.3).abs().maxCoeff(), 1e-15);
+  // Without a scale the same solve ends only on the stall rule, or fails.
+  RoundOff q(1e10, 0.3, false);
+  Eigen::VectorXd y = Eigen::VectorXd::Constant(4, 0.3 + 1e-12);
+  o.stall_factor = 1;
+  EXPECT_THROW(solve_newton(q, y, o), SolverError);
+}
+
+TEST(Newton, ANegligibleUpdateIsConvergence) {
+  // No scale and a tolerance below round-off: the update test ends it once
+  // the full Newton update no longer moves x (dx <= step_tol |x|).
+  NewtonOptions o;
+  o.tol = 1e-300;
+  o.stall_factor = 1;
+  RoundOff p(1e10, 0.3, false);
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(4, 1.0);
+  const NewtonResult r = solve_newton(p, x, o);
+  EXPECT_EQ(r.converged_by, NewtonTest::update);
+  EXPECT_EQ(r.iterations, 2);  // the root in one, a negligible update in the second
+  EXPECT_LT((x.array() - 0.3).abs().maxCoeff(), 1e-15);
+  // With the update test off it cannot converge.
+  RoundOff q(1e10, 0.3, false);
+  Eigen::VectorXd y = Eigen::VectorXd::Constant(4, 1.0);
+  o.step_tol = 0;
+  EXPECT_THROW(solve_newton(q, y, o), SolverError);
+}
+
+TEST(Newton, AtTheRoundOffFloorAtTheStartItTakesNoIteration) {
+  RoundOff p(1e10, 0.3, true);
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(4, 0.3);
+  const NewtonResult r = solve_newton(p, x, NewtonOptions{});
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.converged_by, NewtonTest::absolute);
 }
 
 TEST(Newton, FailuresAreTyped) {

@@ -2,14 +2,34 @@
 
 #include <bbfem/util/error.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 namespace bbfem {
 
+namespace {
+
+constexpr double kArmijo = 1e-4;
+/// Relative round-off of a potential evaluated as a sum of element energies
+/// (see the header): changes below it are noise.
+constexpr double kMeritRoundoff = 1e-10;
+
+std::string describe(double gn, double g0, const NewtonOptions& o, double floor) {
+  std::ostringstream s;
+  s << "residual " << gn << ", initial " << g0 << ", tol " << o.tol;
+  if (floor > 0) s << ", absolute threshold " << floor;
+  return s.str();
+}
+
+}  // namespace
+
 NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const NewtonOptions& options) {
-  if (!(options.tol > 0) || options.max_iterations < 1 || options.max_halvings < 0)
-    throw InputError("Newton: tol must be > 0, max_iterations >= 1 and max_halvings >= 0");
+  if (!(options.tol > 0) || !(options.atol >= 0) || !(options.step_tol >= 0) || !(options.stall_factor >= 1) ||
+      options.max_iterations < 1 || options.max_halvings < 0)
+    throw InputError(
+        "Newton: tol must be > 0, atol and step_tol >= 0, stall_factor >= 1, max_iterations >= 1 and "
+        "max_halvings >= 0");
   NewtonResult result;
   Eigen::VectorXd g, dx, x_trial, g_trial;
   problem.setup(x, &g);
@@ -17,7 +37,14 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
   const double g0 = gn;
   result.residuals.push_back(gn);
   if (!std::isfinite(gn)) throw SolverError("Newton: the residual at the initial guess is not finite");
-  if (gn == 0 && !options.single_iteration) return result;
+  // The absolute threshold at the current x (the relative one is fixed).
+  const auto absolute = [&] { return options.atol > 0 ? options.atol * problem.residual_scale(x) : 0.0; };
+  double floor = options.single_iteration ? 0.0 : absolute();
+  if (!options.single_iteration && (gn == 0 || gn <= floor)) {
+    result.converged_by = NewtonTest::absolute;
+    return result;
+  }
+  const auto threshold = [&] { return std::max(options.tol * g0, floor); };
   int stalls = 0;  // consecutive iterations that did not halve ||g||
   for (;;) {
     dx = -g;
@@ -25,45 +52,88 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
     ++result.iterations;
     if (options.single_iteration) {
       x += dx;
+      result.converged_by = NewtonTest::single_iteration;
+      break;
+    }
+    if (!dx.allFinite()) throw SolverError("Newton: the update is not finite (" + describe(gn, g0, options, floor) + ")");
+    if (options.step_tol > 0 && dx.norm() <= options.step_tol * x.norm()) {
+      // x no longer moves: take the update (whatever the residual's noise
+      // says about it) and stop.
+      x += dx;
+      problem.residual(x, g);
+      result.residuals.push_back(g.norm());
+      result.converged_by = NewtonTest::update;
       break;
     }
     // Backtracking (see the header): the full update is taken whenever it
-    // reduces the potential or the residual, so quadratic convergence near
-    // the solution is untouched, while violent first iterations (an
-    // inverted start, a large load step) are kept from throwing x far off.
+    // reduces the merit function, so quadratic convergence near the
+    // solution is untouched, while violent first iterations (an inverted
+    // start, a large load step) are kept from throwing x far off.
     double pi = 0, pi_trial = 0;
     const double slope = g.dot(dx);
     const bool use_merit = slope < 0 && problem.merit(x, pi) && std::isfinite(pi);
-    double alpha = 1;
-    for (int halvings = 0;; ++halvings) {
+    double alpha = 1, trial = 0;
+    bool accepted = false;
+    int halvings = 0;
+    for (;; ++halvings) {
       x_trial = x + alpha * dx;
-      problem.residual(x_trial, g_trial);
-      const double trial = g_trial.norm();
-      const bool decreases =
-          std::isfinite(trial) &&
-          (trial < (1 - 1e-4 * alpha) * gn ||
-           (use_merit && problem.merit(x_trial, pi_trial) && pi_trial <= pi + 1e-4 * alpha * slope));
-      if (decreases || halvings == options.max_halvings) {
-        gn = trial;
-        result.line_search_halvings += halvings;
+      bool evaluated = true;
+      try {
+        problem.residual(x_trial, g_trial);
+      } catch (const StateError&) {
+        evaluated = false;  // e.g. a non-finite force: try a shorter update
+      }
+      trial = evaluated ? g_trial.norm() : NAN;
+      if (std::isfinite(trial)) {
+        const bool residual_decreases = trial < (1 - kArmijo * alpha) * gn;
+        if (use_merit) {
+          if (problem.merit(x_trial, pi_trial) && std::isfinite(pi_trial)) {
+            const double noise = kMeritRoundoff * std::max(std::abs(pi), std::abs(pi_trial));
+            accepted = pi_trial <= pi + kArmijo * alpha * slope || (pi_trial <= pi + noise && residual_decreases);
+          }
+        } else {
+          accepted = residual_decreases;
+        }
+      }
+      if (accepted || halvings == options.max_halvings) break;
+      alpha *= 0.5;
+    }
+    result.line_search_halvings += halvings;
+    if (!accepted) {
+      if (gn <= options.stall_factor * threshold()) {  // on the floor already: x is as good as it gets
+        result.converged_by = NewtonTest::stall;
+        result.stalled = true;
         break;
       }
-      alpha *= 0.5;
+      std::ostringstream s;
+      s << "Newton: the line search found no decrease of the " << (use_merit ? "potential" : "residual norm")
+        << " in " << options.max_halvings << " halvings at iteration " << result.iterations << " ("
+        << describe(gn, g0, options, floor) << ")";
+      throw SolverError(s.str());
     }
     x.swap(x_trial);
     g.swap(g_trial);
-    stalls = gn > 0.5 * result.residuals.back() ? stalls + 1 : 0;
+    stalls = trial > 0.5 * gn ? stalls + 1 : 0;
+    gn = trial;
     result.residuals.push_back(gn);
-    if (!std::isfinite(gn)) throw SolverError("Newton: the residual is not finite");
-    if (gn <= options.tol * g0 || gn == 0) break;
-    if (stalls >= 3 && gn <= options.stall_factor * options.tol * g0) {
+    floor = absolute();
+    if (gn == 0 || gn <= options.tol * g0) {
+      result.converged_by = NewtonTest::relative;
+      break;
+    }
+    if (gn <= floor) {
+      result.converged_by = NewtonTest::absolute;
+      break;
+    }
+    if (stalls >= 3 && gn <= options.stall_factor * threshold()) {
+      result.converged_by = NewtonTest::stall;
       result.stalled = true;
       break;
     }
     if (result.iterations >= options.max_iterations) {
       std::ostringstream s;
-      s << "Newton did not converge in " << options.max_iterations << " iterations (residual " << gn
-        << ", initial " << g0 << ", tol " << options.tol << ")";
+      s << "Newton did not converge in " << options.max_iterations << " iterations ("
+        << describe(gn, g0, options, floor) << ")";
       throw SolverError(s.str());
     }
     problem.setup(x, nullptr);
