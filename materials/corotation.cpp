@@ -59,6 +59,7 @@
 
 #include <bbfem/materials/corotation.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
@@ -301,6 +302,11 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   if (!K) return info;
   warped<N>(K0, R, *K);
   if (!want_tangent || !smooth) return info;
+  // An inverted element's Hessian is far from semidefinite, and clamping
+  // its negative part leaves those directions with no stiffness at all: a
+  // one-solve step at a large h then throws the nodes off (measured: an
+  // inverted cube at h = 1 s). Its warped tangent is semidefinite and stiff.
+  if (options.tangent == CorotationTangent::semidefinite && !(info.det_F > 0)) return info;
 
   const Eigen::Matrix<double, 3 * N, 3> P = stiffness_times_cross<N>(K0, u);
   // Q = R^ (K0 U - Y), Y stacking [y_i]x.
@@ -362,7 +368,16 @@ CorotationInfo corotational_force(const NodeMatrix<N>& K0, const NodeVector<N>& 
   }
   K->template topLeftCorner<12, 12>() += 0.5 * (C + C.transpose());
 
-  if (options.tangent == CorotationTangent::projected) {
+  bool project = options.tangent == CorotationTangent::projected;
+  if (options.tangent == CorotationTangent::semidefinite) {
+    // Cholesky of K + delta I succeeds when the smallest eigenvalue of K is
+    // above -delta (delta = 1e-12 tr K0: the rigid modes' zeros and their
+    // round-off): such a K is kept, for a tenth of an eigensolve's cost.
+    NodeMatrix<N> shifted = *K;
+    shifted.diagonal().array() += 1e-12 * K0.trace();
+    project = Eigen::LLT<NodeMatrix<N>>(shifted).info() != Eigen::Success;
+  }
+  if (project) {
     // Clamp the element Hessian to positive semidefinite (Teran et al. 2005
     // project per element, here on the whole element matrix).
     Eigen::SelfAdjointEigenSolver<NodeMatrix<N>> eig(*K);

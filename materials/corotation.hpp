@@ -74,6 +74,12 @@ enum class CorotationTangent {
   warped,     ///< R K0 R^T
   exact,      ///< df/dx of the selected force (for consistent: the Hessian of E)
   projected,  ///< the Hessian with negative eigenvalues set to 0 (consistent only)
+  /// Positive semidefinite by construction, for a scheme whose one solve is
+  /// the step (linearized implicit Euler): warped for an inverted element
+  /// (det F <= 0), the projected Hessian otherwise, where a Cholesky test
+  /// first keeps a Hessian that is semidefinite already (eigenvalues above
+  /// -1e-12 tr K0; consistent only).
+  semidefinite,
 };
 
 struct CorotationOptions {

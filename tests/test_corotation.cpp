@@ -859,9 +859,11 @@ TEST(Corotation, ConsistentForceIsEnergyGradient) {
 TEST(Corotation, ConsistentHessianAgainstFiniteDifferencesAndSymmetric) {
   // The exact tangent of the consistent force against central differences
   // of that force at rest, rotated, deformed and inverted states; symmetric
-  // to round-off; the projected one is the PSD part of it.
+  // to round-off; the projected one is the PSD part of it, and the
+  // semidefinite one that or the warped tangent.
   std::mt19937 rng(13);
   double worst = 0, worst_sym = 0;
+  int semidefinite_warped = 0, semidefinite_projected = 0, semidefinite_kept = 0;
   auto check = [&](auto e, int kind) {
     constexpr int N = std::decay_t<decltype(e.X)>::RowsAtCompileTime / 3;
     const NodeVector<N> x = random_state<N>(rng, e, kind);
@@ -891,9 +893,30 @@ TEST(Corotation, ConsistentHessianAgainstFiniteDifferencesAndSymmetric) {
       EXPECT_LT((Hp - H).norm(), 1e-10 * H.norm() + 1.01 * neg.norm());
       EXPECT_GT((Hp - H).norm(), 0.99 * neg.norm());
     }
+    // Semidefinite: the warped tangent for an inverted element, else H where
+    // H is semidefinite (to the Cholesky test's 1e-12 tr H) and Hp elsewhere.
+    p.tangent = bbfem::CorotationTangent::semidefinite;
+    NodeMatrix<N> Hs;
+    bbfem::corotational_force<N>(e.K0, e.X, x, e.G, p, f, &Hs);
+    Eigen::SelfAdjointEigenSolver<NodeMatrix<N>> eigs(Hs);
+    const double tr = e.K0.trace();
+    EXPECT_GT(eigs.eigenvalues().minCoeff(), -1e-12 * tr) << "N=" << N << " kind " << kind;
+    if (kind == 3) {
+      EXPECT_EQ(Hs, tangent<N>(e, x, {}, false)) << "N=" << N;
+    } else if (eig.eigenvalues().minCoeff() > -0.9e-12 * tr) {
+      EXPECT_EQ(Hs, H) << "N=" << N << " kind " << kind;
+    } else if (eig.eigenvalues().minCoeff() < -1.1e-12 * tr) {
+      EXPECT_EQ(Hs, Hp) << "N=" << N << " kind " << kind;
+    }
+    ++(kind == 3 ? semidefinite_warped : eig.eigenvalues().minCoeff() < -1.1e-12 * tr ? semidefinite_projected
+                                                                                      : semidefinite_kept);
   };
   for_random_states(rng, 6, 0, check);
   std::printf("|H - H_fd| / |H_fd| max %.2e, |H - H^T| / |H| max %.2e\n", worst, worst_sym);
+  std::printf("semidefinite: %d warped (inverted), %d projected, %d kept\n", semidefinite_warped,
+              semidefinite_projected, semidefinite_kept);
+  EXPECT_GT(semidefinite_projected, 0);  // every branch was exercised
+  EXPECT_GT(semidefinite_kept, 0);
 }
 
 TEST(Corotation, InternalForcesCarryNoNetForceNorTorque) {

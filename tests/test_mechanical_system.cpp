@@ -71,6 +71,69 @@ TEST_P(RigidMotion, CorotationalHasNoGhostForcesLinearDoes) {
   EXPECT_EQ(linear.counters().rotation_updates, 0);
 }
 
+TEST_P(RigidMotion, InternalForceScaleBoundsItsRoundOff) {
+  // At a rigid motion the corotational force vanishes analytically, so what
+  // is computed is round-off: it stays below 1e-15 of the force scale (the
+  // absolute Newton test), and the scale grows with the distance from the
+  // origin as the round-off of the positions does. A linear material's scale
+  // is || |K| |u| ||, at least ||K u||.
+  const int degree = GetParam();
+  const Model m = make_model(box_mesh(Vec3(1, 0.4, 0.3), {3, 2, 2}), degree, material(MaterialSpec::Model::linear), {});
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_free());
+  MechanicalSystem corot(with_material(m, MaterialSpec::Model::corotational), options(), zero);
+  MechanicalSystem linear(m, options(), zero);
+  const Eigen::Matrix3d Q = bbfem_test::random_rotation(11);
+  double previous = 0;
+  for (double distance : {0.0, 10.0, 1000.0}) {
+    const Eigen::VectorXd u = rigid_motion(m, Q, Vec3(distance, 0.5, -0.2));
+    Eigen::VectorXd f;
+    corot.internal_force(u, f);
+    const double scale = corot.internal_force_scale(u);
+    std::printf("p = %d, rigid motion %g m away: |f| %.3g, scale %.3g, ratio %.2g\n", degree, distance, f.norm(),
+                scale, f.norm() / scale);
+    EXPECT_LT(f.norm(), 1e-15 * scale);
+    EXPECT_GT(scale, previous);
+    previous = scale;
+  }
+  const Eigen::VectorXd stretch = rigid_motion(m, 1.01 * Eigen::Matrix3d::Identity(), Vec3::Zero());
+  Eigen::VectorXd f;
+  linear.internal_force(stretch, f);
+  EXPECT_GE(linear.internal_force_scale(stretch), f.norm());
+  EXPECT_EQ(linear.internal_force_scale(zero), 0);
+}
+
+TEST(MechanicalSystem, SemidefiniteTangentOfEachConfiguration) {
+  // What the one-solve schemes use (semidefinite_tangent), and the
+  // per-call tangent: exact -> semidefinite (consistent) or warped (paper).
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {1, 1, 1}), 2, material(MaterialSpec::Model::corotational), {});
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_free());
+  const Model paper = testing::with_material(m, MaterialSpec::Model::corotational, CorotationForce::paper);
+  for (CorotationTangent t : {CorotationTangent::exact, CorotationTangent::warped, CorotationTangent::projected}) {
+    MechanicalOptions o;
+    o.tangent = t;
+    MechanicalSystem s(m, o, zero);
+    EXPECT_EQ(s.semidefinite_tangent(), t == CorotationTangent::exact ? CorotationTangent::semidefinite : t);
+  }
+  MechanicalSystem p(paper, MechanicalOptions{}, zero);
+  EXPECT_EQ(p.semidefinite_tangent(), CorotationTangent::warped);
+  Eigen::VectorXd f;
+  CscMatrix K;
+  EXPECT_THROW(p.internal_force_and_tangent(zero, f, K, CorotationTangent::semidefinite), InputError);
+  // Inverted (z scaled by -0.5): semidefinite = warped there, unlike exact.
+  Eigen::VectorXd u_full(3 * m.space.num_control_points());
+  for (int k = 0; k < m.space.num_control_points(); ++k)
+    u_full.segment<3>(3 * k) = Vec3(0, 0, -1.5 * (m.space.rest_positions[k].z() - 0.5));
+  const Eigen::VectorXd u = restrict_to_free(m, u_full);
+  MechanicalSystem s(m, MechanicalOptions{}, zero);
+  CscMatrix Ks, Kw, Ke;
+  s.internal_force_and_tangent(u, f, Ks, CorotationTangent::semidefinite);
+  s.internal_force_and_tangent(u, f, Kw, CorotationTangent::warped);
+  s.internal_force_and_tangent(u, f, Ke);
+  EXPECT_EQ(s.counters().last_inverted, m.mesh.num_tets());
+  EXPECT_LT((Ks.to_dense() - Kw.to_dense()).norm(), 1e-15 * Kw.to_dense().norm());
+  EXPECT_GT((Ke.to_dense() - Kw.to_dense()).norm(), 1e-3 * Kw.to_dense().norm());
+}
+
 // Regression: the material is chosen once, in the MaterialSpec given to
 // make_model. A system built with default options from a corotational
 // model is corotational (a rigid rotation costs no force, and the element

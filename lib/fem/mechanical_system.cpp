@@ -6,6 +6,9 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
+
+#include <cmath>
 #include <stdexcept>
 
 namespace bbfem {
@@ -20,6 +23,11 @@ struct MechanicalSystem::Rest {
   std::vector<ElementRest<10>> p2;
   std::unique_ptr<Material<4>> material1;
   std::unique_ptr<Material<10>> material2;
+  /// The corotational material with another tangent than the configured
+  /// one, made when first asked for (index: CorotationTangent).
+  std::array<std::unique_ptr<Material<4>>, 4> other1;
+  std::array<std::unique_ptr<Material<10>>, 4> other2;
+  std::vector<double> k0_norm;  // |K0_e|_F per element
 
   template <int P>
   std::vector<ElementRest<kN<P>>>& elements() {
@@ -28,6 +36,10 @@ struct MechanicalSystem::Rest {
   template <int P>
   const Material<kN<P>>& material() const {
     if constexpr (P == 1) return *material1; else return *material2;
+  }
+  template <int P>
+  std::unique_ptr<Material<kN<P>>>& other(CorotationTangent t) {
+    if constexpr (P == 1) return other1[static_cast<int>(t)]; else return other2[static_cast<int>(t)];
   }
 };
 
@@ -54,6 +66,11 @@ void take_pattern(const CscMatrix& pattern, const std::vector<double>* values, C
   else A.set_zero();
 }
 
+/// Tangents that clamp the symmetric Hessian, which only the consistent force has.
+bool needs_consistent(CorotationTangent t) {
+  return t == CorotationTangent::projected || t == CorotationTangent::semidefinite;
+}
+
 /// Positions X + u of element e's nodes; u holds all DOFs.
 template <int N>
 NodeVector<N> element_positions(const Model& m, int e, const NodeVector<N>& X, const Eigen::VectorXd& u_full) {
@@ -77,8 +94,7 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
                      " entries, the model " + std::to_string(model.num_free()) + " free DOFs");
   if (!(options.damping_mass >= 0) || !(options.damping_stiffness >= 0))
     throw InputError("MechanicalSystem: damping coefficients must be >= 0");
-  if (options.tangent == CorotationTangent::projected && !is_linear() &&
-      model.material.corotation == CorotationForce::paper)
+  if (needs_consistent(options.tangent) && !is_linear() && model.material.corotation == CorotationForce::paper)
     throw InputError("MechanicalSystem: the projected tangent needs the consistent corotational force");
   assemble_mass(model, M_);
   if (is_linear()) assemble_stiffness(model, K_rest_);
@@ -100,9 +116,11 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
     constexpr int N = kN<p>;
     auto& rest = rest_->elements<p>();
     rest.resize(model.mesh.num_tets());
+    rest_->k0_norm.resize(model.mesh.num_tets());
     for (int e = 0; e < model.mesh.num_tets(); ++e) {
       const ElementData& d = model.elements[e];
       rest[e].K0 = stiffness_matrix<p>(d.geometry, d.lame);
+      rest_->k0_norm[e] = rest[e].K0.norm();
       for (int i = 0; i < N; ++i) rest[e].X.template segment<3>(3 * i) = model.space.rest_positions[model.space.nodes(e)[i]];
       rest[e].grad_lambda = d.geometry.grad_lambda;
     }
@@ -180,10 +198,21 @@ void MechanicalSystem::evaluate_damping(const Eigen::VectorXd& u, const Eigen::V
 }
 
 template <int P>
-void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K) {
+void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K,
+                                CorotationTangent tangent) {
   constexpr int N = kN<P>;
   const auto& rest = rest_->elements<P>();
-  const Material<N>& material = rest_->material<P>();
+  const Material<N>* chosen = &rest_->material<P>();
+  if (K && tangent != options_.tangent) {
+    auto& other = rest_->other<P>(tangent);
+    if (!other) {
+      CorotationOptions o = corotation();
+      o.tangent = tangent;
+      other = std::make_unique<CorotationalMaterial<N>>(o);
+    }
+    chosen = other.get();
+  }
+  const Material<N>& material = *chosen;
   const Eigen::VectorXd u_full = expand_from_free(*model_, u);
   f.setZero(size());
   if (K) take_pattern(model_->pattern, nullptr, *K);
@@ -229,19 +258,54 @@ void MechanicalSystem::internal_force(const Eigen::VectorXd& u, Eigen::VectorXd&
     counters_.seconds_assembly += timer.seconds();
     return;
   }
-  with_degree(model_->degree(), [&](auto P) { evaluate<decltype(P)::value>(u, f, nullptr); });
+  with_degree(model_->degree(), [&](auto P) { evaluate<decltype(P)::value>(u, f, nullptr, options_.tangent); });
 }
 
 void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K) {
+  internal_force_and_tangent(u, f, K, options_.tangent);
+}
+
+void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K,
+                                                  CorotationTangent tangent) {
   if (is_linear()) {
     internal_force(u, f);
     take_pattern(K_rest_, &K_rest_.values, K);
     ++counters_.tangent_evaluations;
     return;
   }
+  if (needs_consistent(tangent) && model_->material.corotation == CorotationForce::paper)
+    throw InputError("MechanicalSystem: the projected and semidefinite tangents need the consistent corotational force");
   with_degree(model_->degree(), [&](auto P) {
-    evaluate<decltype(P)::value>(u, f, &K);
+    evaluate<decltype(P)::value>(u, f, &K, tangent);
     if (damping_rotates()) evaluate_damping<decltype(P)::value>(u, nullptr, nullptr, &damping_values_);
+  });
+}
+
+CorotationTangent MechanicalSystem::semidefinite_tangent() const {
+  if (options_.tangent != CorotationTangent::exact) return options_.tangent;
+  return model_->material.corotation == CorotationForce::consistent ? CorotationTangent::semidefinite
+                                                                      : CorotationTangent::warped;
+}
+
+double MechanicalSystem::internal_force_scale(const Eigen::VectorXd& u) const {
+  if (is_linear()) {
+    Eigen::VectorXd s = Eigen::VectorXd::Zero(size());
+    for (int c = 0; c < K_rest_.n; ++c)
+      for (int k = K_rest_.col_start[c]; k < K_rest_.col_start[c + 1]; ++k)
+        s[K_rest_.row_index[k]] += std::abs(K_rest_.values[k] * u[c]);
+    return s.norm();
+  }
+  const Eigen::VectorXd u_full = expand_from_free(*model_, u);
+  return with_degree(model_->degree(), [&](auto P) {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    const auto& rest = rest_->elements<p>();
+    double sum = 0;
+    for (int e = 0; e < model_->mesh.num_tets(); ++e) {
+      const double m = rest_->k0_norm[e] * element_positions<N>(*model_, e, rest[e].X, u_full).norm();
+      sum += m * m;
+    }
+    return std::sqrt(sum);
   });
 }
 

@@ -78,6 +78,27 @@ class MechanicalSystem {
   /// f(u) and its tangent K = df/du in the model's pattern. When D depends
   /// on u, also refreshes D to D(u) for effective_matrix.
   void internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K);
+  /// The same with the given tangent of a corotational material instead of
+  /// options().tangent (e.g. semidefinite_tangent() for a scheme whose
+  /// Newton matrix must be positive definite); a linear material ignores it.
+  /// Throws InputError for the projected or semidefinite tangent with the
+  /// paper force.
+  void internal_force_and_tangent(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix& K,
+                                  CorotationTangent tangent);
+  /// A positive semidefinite element matrix for the configured tangent: the
+  /// configured one when it is warped or projected; for exact, semidefinite
+  /// (the consistent force: warped for inverted elements, elsewhere the
+  /// Hessian, clamped where it is indefinite) or warped (the paper force,
+  /// whose Jacobian is not symmetric).
+  CorotationTangent semidefinite_tangent() const;
+
+  /// The size of the terms the internal force sums, the scale of its
+  /// round-off (for Newton's absolute test): sqrt(sum_e (|K0_e|_F |x_e|)^2)
+  /// for a corotational material, x_e the element's control-point
+  /// positions (the corotated displacement R^T x - X cancels positions, so
+  /// an element force carries an error of about eps |K0_e| |x_e|), and
+  /// || |K| |u| || (entrywise absolute values) for a linear one.
+  double internal_force_scale(const Eigen::VectorXd& u) const;
 
   /// A = alpha_M M + alpha_D D + alpha_K K, with K from
   /// internal_force_and_tangent and D at the state of that call (the
@@ -112,7 +133,7 @@ class MechanicalSystem {
 
  private:
   template <int P>
-  void evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K);
+  void evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K, CorotationTangent tangent);
   /// beta sum_e Kd_e(u): into D_ (as values over the pattern) when D is
   /// given, and times v into out when out is given.
   template <int P>
