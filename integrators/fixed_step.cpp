@@ -34,9 +34,25 @@ void FixedStepIntegrator::advance(Eigen::VectorXd& u, Eigen::VectorXd& v, double
     v = v0;
     if (p0.size()) set_private_state(p0);
     if (depth >= control_.max_cuts) {
+      std::string fallback_failure;
+      try {
+        if (control_.fallback && fallback_step(u, v, h)) {
+          ++fallback_steps_;
+          ++steps_;
+          last_step_ = h;
+          return;
+        }
+      } catch (const InputError&) {
+        throw;
+      } catch (const Error& f) {
+        u = u0;
+        v = v0;
+        if (p0.size()) set_private_state(p0);
+        fallback_failure = std::string("; its fallback step failed too: ") + f.what();
+      }
       std::ostringstream s;
       s << name_ << ": the step at t = " << t_step_ << " failed at the step floor h = " << h << " (dt / 2^"
-        << depth << ", max_step_cuts " << control_.max_cuts << "): " << e.what();
+        << depth << ", max_step_cuts " << control_.max_cuts << "): " << e.what() << fallback_failure;
       throw IntegrationError(s.str(), t_step_, summary());
     }
     ++step_cuts_;
@@ -71,7 +87,14 @@ void FixedStepIntegrator::step_to(State& state, double t_out) {
   resume_ = false;
   while (t_start_ + steps_since_start_ * dt_ < t_out - 1e-3 * dt_) {
     t_step_ = t_start_ + steps_since_start_ * dt_;
-    step(state.u, state.v);
+    try {
+      step(state.u, state.v);
+    } catch (const IntegrationError& e) {
+      // (u, v) stand at the start of the sub-step that failed: give the
+      // state that time, so that it is consistent (passing it back restarts).
+      state.t = e.t();
+      throw;
+    }
     ++steps_since_start_;
     state.t = t_start_ + steps_since_start_ * dt_;
   }
@@ -88,6 +111,7 @@ IntegratorSummary FixedStepIntegrator::summary() const {
   method_summary(s);
   s.steps = steps_;
   s.step_cuts = step_cuts_;
+  s.fallback_steps = fallback_steps_;
   s.restarts = restarts_;
   s.last_step = last_step_ > 0 ? last_step_ : dt_;
   return s;

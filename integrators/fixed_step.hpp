@@ -14,9 +14,14 @@
 // retried from the same state, u, v and private_state() restored, as two
 // steps of half the size, each of them cut again when it fails, down to
 // dt / 2^max_cuts (the step floor); then the next nominal step is dt again.
-// Every halving counts one step cut. A step that fails at the floor ends
-// the run with an IntegrationError naming the time, the step and the last
-// failure. InputError is never retried.
+// Every halving counts one step cut. A step that fails at the floor is
+// given to the scheme's fallback_step (unless StepControl::fallback is
+// off), a last resort that needs no convergence (implicit Euler: its
+// linearized one-solve step), counted in IntegratorSummary::fallback_steps;
+// when the scheme has none, or it fails too, the run ends with an IntegrationError naming the time, the step and
+// the failures, and the state is left at the start of the sub-step that
+// failed (its time in the error and in the state). InputError is never
+// retried.
 //
 // Step budget: more than max_steps accepted steps (cut steps each count)
 // over the integrator's life end the run with an IntegrationError.
@@ -34,13 +39,15 @@ namespace bbfem {
 struct StepControl {
   int max_cuts = 5;           // >= 0: the step floor is dt / 2^max_cuts
   long max_steps = 1000000;   // >= 1: accepted steps over the run
+  bool fallback = true;       // a step that fails at the floor goes to fallback_step
 };
 
 class FixedStepIntegrator : public TimeIntegrator {
  public:
   void step_to(State& state, double t_out) final;
   /// Advances (u, v) by one nominal step of size dt, cut as needed (the
-  /// time is the caller's; the method's private state goes along).
+  /// time is the caller's; the method's private state goes along). On an
+  /// IntegrationError (u, v) are those at its t.
   void step(Eigen::VectorXd& u, Eigen::VectorXd& v);
 
   /// The clock's counters (steps, step cuts, restarts, last step) and the
@@ -61,6 +68,11 @@ class FixedStepIntegrator : public TimeIntegrator {
   /// failure, throws SolverError or StateError (their contents are
   /// restored by the caller).
   virtual void attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) = 0;
+  /// The last resort for a step of size h that failed at the step floor,
+  /// from the restored (u, v): returns true when it took the step (updating
+  /// u, v and the private state as attempt_step does), false when the
+  /// method has none (the default); may throw SolverError or StateError.
+  virtual bool fallback_step(Eigen::VectorXd& /*u*/, Eigen::VectorXd& /*v*/, double /*h*/) { return false; }
   /// Called when step_to starts afresh from a state (the first call and
   /// every restart), before its first step: e.g. the initial acceleration.
   virtual void start(const State& /*state*/) {}
@@ -81,6 +93,7 @@ class FixedStepIntegrator : public TimeIntegrator {
   StepControl control_;
   long steps_ = 0;
   long step_cuts_ = 0;
+  long fallback_steps_ = 0;
   double last_step_ = 0;
   double t_step_ = 0;
   // Where step_to's clock stands: the last state it returned, and the time

@@ -14,12 +14,13 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
   StepProblem(MechanicalSystem& system, LinearSolver& solver, ImplicitEulerStats& stats)
       : system_(system), solver_(solver), stats_(stats) {}
 
-  /// The step of size h starts at (u, v).
-  void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double h) {
+  /// The step of size h starts at (u, v); the Newton matrix takes `tangent`.
+  void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double h, CorotationTangent tangent) {
     u_ = &u;
     v_ = &v;
     if (h != h_) factored_ = false;  // a linear material's matrix depends on h
     h_ = h;
+    tangent_ = tangent;
   }
 
   void residual(const Eigen::VectorXd& w, Eigen::VectorXd& g) override {
@@ -38,7 +39,7 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
       }
       return;
     }
-    system_.internal_force_and_tangent(u_new_, f_, K_);
+    system_.internal_force_and_tangent(u_new_, f_, K_, tangent_);
     if (g) assemble_residual(w, *g);
     system_.effective_matrix(1.0, h_, h_ * h_, K_, A_);
     Timer t;
@@ -48,10 +49,12 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
     factored_ = true;
   }
 
-  /// The incremental potential whose gradient is g,
+  /// The incremental potential whose gradient is g (see the header),
   ///   Pi(w) = 1/2 (w - v).M (w - v) + h/2 w.D w + E(u + h w) - h f_ext.w,
   /// when there is one: a force that is the gradient of the elastic energy
-  /// (not the paper force) and a constant D (not a rotating one).
+  /// (not the paper force) and a constant D (mass damping, or a linear
+  /// material's stiffness damping: not a rotating one, whose D(u) w has no
+  /// potential).
   bool merit(const Eigen::VectorXd& w, double& value) override {
     if (!system_.symmetric_tangent() || system_.damping_rotates()) return false;
     u_new_ = *u_ + h_ * w;
@@ -65,10 +68,28 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
     return true;
   }
 
+  /// ||M w|| + ||M v|| + h (F_s(u+) + ||f_ext|| + ||D w||), F_s the
+  /// internal force's round-off scale (MechanicalSystem::internal_force_scale):
+  /// the terms g sums.
+  double residual_scale(const Eigen::VectorXd& w) override {
+    u_new_ = *u_ + h_ * w;
+    system_.mass().multiply(w, work_);
+    double scale = work_.norm();
+    system_.mass().multiply(*v_, work_);
+    scale += work_.norm();
+    double forces = system_.internal_force_scale(u_new_) + system_.external_force().norm();
+    if (system_.has_damping()) {
+      system_.damping_force(u_new_, w, work_);
+      forces += work_.norm();
+    }
+    return scale + h_ * forces;
+  }
+
   void solve(Eigen::VectorXd& rhs) override {
     Timer t;
     solver_.solve(rhs);
     stats_.seconds_solve += t.seconds();
+    ++stats_.newton_iterations;  // one solve per iteration, failed steps' included
   }
 
  private:
@@ -87,6 +108,7 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
   const Eigen::VectorXd* v_ = nullptr;
   Eigen::VectorXd u_new_, f_, work_;
   CscMatrix K_, A_;
+  CorotationTangent tangent_ = CorotationTangent::exact;
   bool factored_ = false;
 };
 
@@ -97,6 +119,7 @@ ImplicitEuler::ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOption
       options_(options),
       solver_(solver ? std::move(solver) : make_klu_solver()) {
   if (!(options.tol > 0)) throw InputError("implicit Euler: tol must be > 0");
+  if (!(options.atol >= 0)) throw InputError("implicit Euler: atol must be >= 0");
   if (options.max_iterations < 1) throw InputError("implicit Euler: max_iterations must be >= 1");
   MatrixProperties properties;
   properties.symmetric = system.symmetric_tangent();
@@ -113,14 +136,27 @@ void ImplicitEuler::start(const State& state) {
 }
 
 void ImplicitEuler::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) {
-  // Newton on g(w) for w = v+, from w = 0 (u+ = u): its first iteration is
-  // the linearized scheme, where that variant stops.
+  take_step(u, v, h, !options_.full_newton);
+}
+
+bool ImplicitEuler::fallback_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) {
+  if (!options_.full_newton) return false;  // its attempt was the fallback already
+  take_step(u, v, h, true);
+  return true;
+}
+
+void ImplicitEuler::take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, bool linearized) {
+  // Newton on g(w) for w = v+, from w = 0 (u+ = u): its first iteration,
+  // with the semidefinite tangent, is the linearized scheme, where that
+  // variant (and the fallback of full Newton) stops.
   NewtonOptions newton;
   newton.tol = options_.tol;
+  newton.atol = options_.atol;
+  newton.step_tol = options_.tol;
   newton.max_iterations = options_.max_iterations;
-  newton.single_iteration = !options_.full_newton;
+  newton.single_iteration = linearized;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
-  problem_->begin(u, v, h);
+  problem_->begin(u, v, h, linearized ? system_.semidefinite_tangent() : tangent());
   NewtonResult result;
   try {
     result = solve_newton(*problem_, w, newton);
@@ -128,10 +164,8 @@ void ImplicitEuler::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double 
     throw;
   } catch (const Error&) {
     ++stats_.convergence_failures;
-    stats_.newton_iterations += newton.max_iterations;
     throw;
   }
-  stats_.newton_iterations += result.iterations;
   stats_.last_residuals = std::move(result.residuals);
   const Eigen::VectorXd u_new = u + h * w;
   if (!u_new.allFinite() || !w.allFinite()) throw StateError("the state is not finite");
@@ -140,6 +174,10 @@ void ImplicitEuler::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double 
   ++stats_.steps;
   stats_.iterations_per_step.push_back(result.iterations);
   if (system_.has_damping()) dissipated_ += h * system_.dissipation_power(u, v);
+}
+
+CorotationTangent ImplicitEuler::tangent() const {
+  return options_.full_newton ? system_.options().tangent : system_.semidefinite_tangent();
 }
 
 void ImplicitEuler::method_summary(IntegratorSummary& s) const {

@@ -6,12 +6,24 @@
 // `linearized` is the one-solve scheme of the source paper (its Eq. 2.111,
 // after Baraff & Witkin 1998): with K = K(u) at the start of the step,
 //   (M + h D + h^2 K) dv = h (f_ext - f(u) - D v) - h^2 K v.
-// It is exactly the first Newton iteration of `full` started from u+ = u,
-// which `full` then continues with the shared Newton solver (newton.hpp),
-// refreshing the rotations, force and tangent at every iteration, until
-// ||g|| <= tol ||g_0||, with a backtracking line search on ||g||.
+// Its one solve is the step, so K must be positive semidefinite: with the
+// exact Hessian of inverted elements M + h^2 K can be indefinite and the
+// step unbounded (measured: shape errors of 1e26 and more), so the scheme
+// takes the system's semidefinite_tangent() (for `exact` with the
+// consistent force: warped for inverted elements, the Hessian clamped where
+// it is indefinite, unchanged elsewhere). It is the first Newton iteration
+// of `full` started from u+ = u wherever the element Hessians are
+// semidefinite; `full` continues with the shared Newton solver
+// (newton.hpp), refreshing the rotations, force and tangent at every
+// iteration, to its relative, absolute and update tests, with a line search
+// on the incremental potential
+//   Pi(w) = 1/2 (w - v).M (w - v) + h/2 w.D w + E(u + h w) - h f_ext.w,
+// which is |x - x_pred|^2_M / (2 h^2) + |x - x_n|^2_D / (2 h) + E(x) -
+// f_ext.x (up to a constant) for x = u + h w, x_pred = u + h v (Kane et al.
+// 2000; Gast et al. 2015): g is its gradient, so a step is its minimiser.
 //
-// Time, step cutting and the step budget: see fixed_step.hpp.
+// Time, step cutting and the step budget: see fixed_step.hpp. Full
+// Newton's fallback at the step floor is the linearized step.
 //
 // Dissipation: the scheme's discrete energy balance charges the physical
 // damping h v+ . D(u+) v+ per step (the right-endpoint rule the scheme
@@ -34,14 +46,15 @@ namespace bbfem {
 struct ImplicitEulerOptions {
   double dt = 1e-3;            // > 0
   bool full_newton = false;    // false: the linearized one-solve scheme
-  double tol = 1e-8;           // relative reduction of the Newton residual (full)
+  double tol = 1e-8;           // relative reduction of the Newton residual and update test (full)
   int max_iterations = 20;     // Newton iterations per step (full)
-  StepControl control;         // step cutting and the step budget
+  StepControl control;         // step cutting, its fallback and the step budget
+  double atol = 1e-15;         // absolute Newton test, relative to the residual's scale (full; newton.hpp)
 };
 
 struct ImplicitEulerStats {
   long steps = 0;
-  long newton_iterations = 0;
+  long newton_iterations = 0;  // failed attempts' included
   long linear_setups = 0;      // factorizations of the effective matrix
   long convergence_failures = 0;
   std::vector<int> iterations_per_step;
@@ -68,10 +81,18 @@ class ImplicitEuler final : public FixedStepIntegrator {
   const ImplicitEulerStats& stats() const { return stats_; }
   const ImplicitEulerOptions& options() const { return options_; }
   const LinearSolver* linear_solver() const override { return solver_.get(); }
+  /// The corotational tangent of the Newton matrix: the system's for full
+  /// Newton, its semidefinite_tangent() for the linearized scheme.
+  CorotationTangent tangent() const;
 
  private:
   class StepProblem;
   void attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) override;
+  /// Full Newton's last resort at the step floor: the linearized step.
+  bool fallback_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h) override;
+  // One step, by full Newton or (linearized) its first iteration with the
+  // semidefinite tangent.
+  void take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, bool linearized);
   void start(const State& state) override;
   void method_summary(IntegratorSummary& summary) const override;
 

@@ -47,6 +47,8 @@ struct IntegratorSummary {
   long convergence_failures = 0;
   long restarts = 0;              // step_to calls that started afresh from a new state
   long step_cuts = 0;             // fixed-step schemes: failed steps retried as two halves
+  long fallback_steps = 0;        // fixed-step schemes: steps at the floor taken by the fallback
+  long recoverable_failures = 0;  // IDA, ARKODE: callbacks that asked for a smaller step (StateError)
   double last_step = 0;
   int last_order = 0;
   double seconds_factorization = 0;

@@ -1,13 +1,19 @@
 // Fixed-step implicit Euler on corotational P2 meshes: the linearized scheme
 // against its formula and the first full-Newton iteration, Newton's
-// convergence rate, energy decay, inversion recovery, and a spinning bar.
+// convergence rate, energy decay, inversion recovery, and a spinning bar;
+// Newton that recovers: a stiff body near equilibrium converges on its
+// round-off, inverted and mirrored starts recover by step cutting and the
+// linearized fallback, and the linearized scheme stays bounded from them.
 #include "model_fixtures.hpp"
+#include <bbfem/fem/static_solver.hpp>
 #include <bbfem/integrators/implicit_euler.hpp>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <numeric>
 
 namespace bbfem {
 namespace {
@@ -235,6 +241,196 @@ TEST(ImplicitEuler, SpinningFreeBarKeepsItsLength) {
   // change of 0.0551 %; bounds 2.99 turns and 0.07 %.
   EXPECT_GT(angle / (2 * M_PI), 2.99);
   EXPECT_LT(worst, 7e-4);
+}
+
+/// A damped free cube 1 x 1 x 1 (2 x 2 x 2 cells, P2, E = 1e5) with its
+/// initial shape scaled about the centroid (initial.scale).
+struct ScaledCube {
+  Model model = make_model(box_mesh(Vec3(1, 1, 1), {2, 2, 2}), 2, rubber(), {});
+  MechanicalSystem system;
+  Eigen::VectorXd u0, zero;
+  explicit ScaledCube(const Vec3& scale, CorotationTangent tangent = CorotationTangent::exact)
+      : system(model, with_tangent(tangent), Eigen::VectorXd::Zero(model.num_free())) {
+    Eigen::VectorXd u_full(3 * model.space.num_control_points());
+    for (int k = 0; k < model.space.num_control_points(); ++k) {
+      const Vec3 r = model.space.rest_positions[k] - Vec3(0.5, 0.5, 0.5);
+      u_full.segment<3>(3 * k) = scale.cwiseProduct(r) - r;
+    }
+    u0 = restrict_to_free(model, u_full);
+    zero = Eigen::VectorXd::Zero(model.num_free());
+  }
+  static MechanicalOptions with_tangent(CorotationTangent t) {
+    MechanicalOptions o;
+    o.tangent = t;
+    o.damping_mass = 4.0;
+    return o;
+  }
+  long inverted(const Eigen::VectorXd& u) const {
+    const std::vector<double> det = system.det_F(u);
+    return std::count_if(det.begin(), det.end(), [](double d) { return d <= 0; });
+  }
+};
+
+/// Steps without cutting or fallback, so that a Newton failure ends the run.
+StepControl strict() {
+  StepControl c;
+  c.max_cuts = 0;
+  c.fallback = false;
+  return c;
+}
+
+TEST(ImplicitEuler, StiffBodyNearEquilibriumConvergesOnItsRoundOff) {
+  // A steel cantilever (E = 1e11) under gravity at dt = 0.1 s, 36 periods
+  // of its first mode per step: after the first step it sits at
+  // equilibrium, where ||g|| falls to its round-off, far above tol ||g_0||
+  // (the relative test alone failed: "Newton did not converge in 20
+  // iterations (residual 7.2e-09, initial 3.9e-03, tol 1e-08)").
+  FixedSpec wall;
+  wall.box = {Vec3(-1e-9, -1, -1), Vec3(1e-9, 1, 1)};
+  MaterialSpec steel = rubber();
+  steel.young = 1e11;
+  steel.density = 7800;
+  const Model m = make_model(box_mesh(Vec3(1, 0.1, 0.1), {10, 1, 1}), 2, steel, {wall});
+  const Eigen::VectorXd g = restrict_to_free(m, gravity_load(m, Vec3(0, 0, -9.81)));
+  MechanicalSystem s(m, corotational(true), g);
+  ImplicitEulerOptions o{0.1, true, 1e-8, 20, strict()};
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(s.size()), v = u;
+  {
+    ImplicitEulerOptions relative_only = o;
+    relative_only.atol = 0;
+    ImplicitEuler euler(s, relative_only);
+    Eigen::VectorXd uu = u, vv = v;
+    EXPECT_THROW(for (int k = 0; k < 5; ++k) euler.step(uu, vv), IntegrationError);
+  }
+  ImplicitEuler euler(s, o);
+  for (int k = 0; k < 20; ++k) euler.step(u, v);
+  const std::vector<int>& its = euler.stats().iterations_per_step;
+  std::printf("steel cantilever, dt 0.1: iterations per step");
+  for (int i : its) std::printf(" %d", i);
+  std::printf("\n");
+  EXPECT_LE(*std::max_element(its.begin(), its.end()), 3);
+  // It is the static equilibrium (1.2e-4 m of tip deflection).
+  MechanicalSystem statics(m, corotational(true), g);
+  const StaticResult ref = solve_static(statics, *make_klu_solver());
+  const double difference = (u - ref.u).norm() / ref.u.norm();
+  std::printf("  |u - u_static| / |u_static| = %.2e (static: %d Newton iterations)\n", difference,
+              ref.newton_iterations);
+  // Measured 1.7e-6 (the steps after the second take no iteration: their
+  // initial residual is round-off); bound 1e-5.
+  EXPECT_LT(difference, 1e-5);
+}
+
+TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
+  // The half-inverted cube with full Newton at dt = 0.01: the first step
+  // fails, its halves converge, and later steps take the nominal dt.
+  ScaledCube c(Vec3(1, 1, -0.5));
+  {
+    ImplicitEuler euler(c.system, {0.01, true, 1e-8, 20, strict()});
+    State s{0.0, c.u0, c.zero};
+    try {
+      euler.step_to(s, 0.3);
+      FAIL() << "expected the first step to fail";
+    } catch (const IntegrationError& e) {
+      EXPECT_EQ(e.t(), 0.0);
+      EXPECT_EQ(s.t, 0.0);
+      EXPECT_EQ(euler.summary().convergence_failures, 1);
+    }
+  }
+  ImplicitEuler euler(c.system, {0.01, true, 1e-8, 20});
+  State s{0.0, c.u0, c.zero};
+  euler.step_to(s, 0.3);
+  const IntegratorSummary st = euler.summary();
+  std::printf("inverted cube, full Newton, dt 0.01: %ld steps, %ld cuts, %ld fallbacks, %.2f iterations per step\n",
+              st.steps, st.step_cuts, st.fallback_steps, double(st.newton_iterations) / st.steps);
+  EXPECT_DOUBLE_EQ(s.t, 0.3);
+  EXPECT_GE(st.step_cuts, 1);
+  EXPECT_EQ(st.fallback_steps, 0);
+  EXPECT_EQ(st.convergence_failures, st.step_cuts);
+  EXPECT_DOUBLE_EQ(st.last_step, 0.01);
+  EXPECT_EQ(c.inverted(s.u), 0);
+}
+
+class MirroredRecovery : public ::testing::TestWithParam<Vec3> {};
+
+TEST_P(MirroredRecovery, FullNewtonAtDt0005CompletesAndRecoversTheShape) {
+  // An exact reflection (scale [-1, 1, 1]; a point inversion [-1, -1, -1]
+  // is the same up to a rigid rotation and gives the same counts): every
+  // element's S has eigenvalues (1, 1, -1), where R is not unique and
+  // the consistent force not continuous, so g has no root that Newton finds
+  // near w = 0 at any step size (the residual histories are the same at dt
+  // and dt / 32). Cut to the floor, such a step is taken by the linearized
+  // fallback; a few of them move the elements off that set, and full
+  // Newton takes over at the nominal dt.
+  ScaledCube c(GetParam());
+  const double e0 = shape_error(c.model, c.u0);
+  ImplicitEuler euler(c.system, {0.005, true, 1e-8, 20});
+  State s{0.0, c.u0, c.zero};
+  std::vector<double> times;
+  integrate(euler, s, output_times(0.0, 3.0, 0.25), [&](const State& state, const TimeIntegrator&) {
+    times.push_back(state.t);
+    return true;
+  });
+  const IntegratorSummary st = euler.summary();
+  const double e = shape_error(c.model, s.u);
+  const std::vector<int>& its = euler.stats().iterations_per_step;
+  const double late = double(std::accumulate(its.end() - 100, its.end(), 0)) / 100;
+  std::printf("scale (%g, %g, %g): shape error %.3g -> %.3g; %ld steps, %ld cuts, %ld fallbacks, %ld convergence "
+              "failures, %.2f iterations per step over the last 100\n",
+              GetParam().x(), GetParam().y(), GetParam().z(), e0, e, st.steps, st.step_cuts, st.fallback_steps,
+              st.convergence_failures, late);
+  ASSERT_EQ(times.size(), 13u);
+  for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], 0.25 * k, 1e-12);
+  // Measured: shape error 1 -> 1.3e-5 after 3 s, 26 cuts, 4 fallback
+  // steps, 2.0 iterations per step at the end; bounds 1e-4 and 3.
+  EXPECT_GT(e0, 0.5);
+  EXPECT_LT(e, 1e-4);
+  EXPECT_GT(st.step_cuts, 0);
+  EXPECT_GT(st.fallback_steps, 0);
+  EXPECT_EQ(c.inverted(s.u), 0);
+  EXPECT_DOUBLE_EQ(st.last_step, 0.005);
+  EXPECT_LT(late, 3.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Starts, MirroredRecovery, ::testing::Values(Vec3(-1, 1, 1)),
+                         [](const auto&) { return std::string("Mirrored"); });
+
+TEST(ImplicitEuler, LinearizedSchemeStaysBoundedFromAMirroredStart) {
+  // With the exact Hessian of the mirrored elements (indefinite) the one
+  // solve of the linearized scheme throws the cube off; with the system's
+  // semidefinite tangent, which the scheme takes, it recovers.
+  ScaledCube c(Vec3(-1, 1, 1));
+  const double h = 0.005;
+  Eigen::VectorXd u = c.u0, v = c.zero, f, Kv, Dv;
+  CscMatrix K, A;
+  double worst = 0;
+  for (int step = 0; step < 20 && u.allFinite(); ++step) {  // Eq. 2.111 with the exact tangent, by hand
+    c.system.internal_force_and_tangent(u, f, K);
+    c.system.effective_matrix(1, h, h * h, K, A);
+    K.multiply(v, Kv);
+    c.system.damping_force(u, v, Dv);
+    const Eigen::VectorXd dv = A.to_dense().lu().solve(h * (c.system.external_force() - f - Dv) - h * h * Kv);
+    v += dv;
+    u += h * v;
+    worst = std::max(worst, u.cwiseAbs().maxCoeff());
+  }
+  std::printf("linearized, exact tangent by hand: largest |u| %.3g m in 20 steps\n", worst);
+  EXPECT_GT(worst, 10.0);  // a 1 m cube (measured 27.6 m)
+
+  ImplicitEuler euler(c.system, {h, false, 1e-8, 20});
+  EXPECT_EQ(euler.tangent(), CorotationTangent::semidefinite);
+  State s{0.0, c.u0, c.zero};
+  double largest = 0;
+  integrate(euler, s, output_times(0.0, 3.0, 0.05), [&](const State& state, const TimeIntegrator&) {
+    largest = std::max(largest, state.u.cwiseAbs().maxCoeff());
+    return true;
+  });
+  const double e = shape_error(c.model, s.u);
+  std::printf("linearized, semidefinite tangent: largest |u| %.3g m, shape error after 3 s %.3g\n", largest, e);
+  // Measured: largest |u| 1.87 m (the cube turns over), shape error 7.7e-6
+  // after 3 s; bounds 2 m and 5e-5.
+  EXPECT_LT(largest, 2.0);
+  EXPECT_LT(e, 5e-5);
+  EXPECT_EQ(c.inverted(s.u), 0);
 }
 
 }  // namespace
