@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace bbfem {
@@ -552,6 +553,47 @@ TEST(Sundials, IdaAndArkodeStartTheSameFromANonZeroState) {
   EXPECT_GT(moved, 0.01);  // the initial velocity and gravity did move it
   EXPECT_LT(apart, 1e-5);
   EXPECT_LT(relative(si.v, sa.v), 1e-4);
+}
+
+TEST(Sundials, RecoverableFailuresRetryWithASmallerStep) {
+  // A free cube squashed to 0.3 of its height and released, with no
+  // inverted element allowed: the solution stays uninverted, but a far too
+  // large first step throws Newton iterates inside out. Those evaluations
+  // throw StateError (the one recoverable error), the residual callback
+  // returns +1, and IDA retries with a smaller step and completes. (ARKODE
+  // retries the same way inside a stage solve, but a right-hand side it
+  // evaluates outside one, at t0 or at the end of an accepted step, cannot
+  // be retried: ARK_FIRST_RHSFUNC_ERR / ARK_UNREC_RHSFUNC_ERR end the run,
+  // see NewtonFailingAtEveryStepSizeEndsInAnErrorWithTheReason.)
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {2, 2, 2}), 2,
+                             testing::material(MaterialSpec::Model::corotational, 1e5), {});
+  MechanicalSystem system(m, testing::corotational_exact(), Eigen::VectorXd::Zero(m.num_free()));
+  Eigen::VectorXd u_full(3 * m.space.num_control_points());
+  for (int k = 0; k < m.space.num_control_points(); ++k) {
+    const Vec3 r = m.space.rest_positions[k] - Vec3(0.5, 0.5, 0.5);
+    u_full.segment<3>(3 * k) = Vec3(0, 0, -0.7 * r.z());
+  }
+  const Eigen::VectorXd u0 = restrict_to_free(m, u_full), v0 = Eigen::VectorXd::Zero(m.num_free());
+  const auto inverted = [&](const Eigen::VectorXd& u) {
+    const std::vector<double> det = system.det_F(u);
+    return std::count_if(det.begin(), det.end(), [](double d) { return d <= 0; });
+  };
+  ASSERT_EQ(inverted(u0), 0);
+
+  IdaOptions o;
+  o.max_inverted_elements = 0;
+  o.init_step = 0.05;  // far too large: its Newton iterates invert elements
+  o.rtol = 1e-2;
+  o.atol = 1e-4;
+  IdaIntegrator ida(system, o);
+  State s{0.0, u0, v0};
+  ida.step_to(s, 0.05);
+  const IntegratorSummary si = ida.summary();
+  std::printf("IDA: %ld steps, %ld recoverable failures, %ld convergence failures\n", si.steps,
+              si.recoverable_failures, si.convergence_failures);
+  EXPECT_EQ(s.t, 0.05);
+  EXPECT_GE(si.recoverable_failures, 1);
+  EXPECT_EQ(inverted(s.u), 0);
 }
 
 }  // namespace

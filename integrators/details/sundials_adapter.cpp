@@ -89,6 +89,7 @@ IntegratorSummary Adapter::summary() const {
   }
   add_linear_counters(s);
   s.restarts = restarts_;
+  s.recoverable_failures = guard.recoverable_failures();
   return s;
 }
 
