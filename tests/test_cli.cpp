@@ -137,9 +137,13 @@ TEST_F(Cli, InvertedCubeRecoversWithFramesAndCsvs) {
   EXPECT_GT(std::stod(energy.front()[2]), 1.0);              // squashed: elastic energy stored
   const double stored = std::stod(energy.front()[6]);
   EXPECT_LT(std::stod(energy.back()[1]) + std::stod(energy.back()[2]), 1e-6 * stored);  // settled
-  // The damping took 42 % of it (measured), backward Euler's own numerical
-  // dissipation at dt = 0.01 the rest, so total only decreases.
-  EXPECT_GT(std::stod(energy.back()[5]), 0.3 * stored);
+  // The damping took 18.5 % of it (measured; full Newton on the same steps,
+  // the backward-Euler solution itself, books 19.3 %, while the linearized
+  // step with the indefinite exact Hessian of the inverted elements booked
+  // 42 %), backward Euler's own numerical dissipation at dt = 0.01 the rest,
+  // so total only decreases.
+  EXPECT_GT(std::stod(energy.back()[5]), 0.15 * stored);
+  EXPECT_LT(std::stod(energy.back()[5]), 0.25 * stored);
   EXPECT_LE(std::stod(energy.back()[6]), stored);
   const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));
   ASSERT_EQ(probes.size(), 2 * 81u);
@@ -170,16 +174,41 @@ TEST_F(Cli, InvertedCubeRecoversWithFramesAndCsvs) {
 }
 
 TEST_F(Cli, NewtonFailureEndsWithTheCountersAndKeepsTheOutput) {
-  // Full Newton from an inverted start with a large step and 2 iterations.
+  // Full Newton from the inverted start, with neither step cutting nor the
+  // fallback: the first step fails once and the run ends there.
   const Result r = bbfem("run '" + kScenes + "inverted_cube.json' --out out --set integrator.newton=full "
-                         "--set integrator.max_newton_iterations=2 --set integrator.tol=1e-12 --set output.vtu=false");
+                         "--set integrator.max_step_cuts=0 --set integrator.fallback_step=false --set output.vtu=false");
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.err.find("did not converge"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("convergence failures"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("failed at the step floor h = 0.01 (dt / 2^0, max_step_cuts 0): Newton did not converge"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("1 convergence failures"), std::string::npos) << r.err;
   const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
   EXPECT_EQ(stats["completed"], false);
-  // Each failed attempt is retried as two halves (fixed_step.hpp) before the run gives up.
-  EXPECT_GE(stats["counters"]["convergence_failures"], 1);
+  EXPECT_EQ(stats["counters"]["convergence_failures"], 1);
+  EXPECT_EQ(stats["counters"]["step_cuts"], 0);
+  EXPECT_EQ(stats["counters"]["steps"], 0);
+  EXPECT_EQ(stats["settings"]["max_step_cuts"], 0);
+  EXPECT_EQ(csv_rows(slurp(dir_ / "out/probes.csv")).size(), 2u);  // t = 0 kept
+}
+
+TEST_F(Cli, StepCuttingRescuesTheRunAndOutputTimesStayNominal) {
+  // The same start with the default cutting (fallback off): the first step
+  // is retried as two halves, which converge, and the run completes.
+  const Result r = bbfem("run '" + kScenes + "inverted_cube.json' --out out --set integrator.newton=full "
+                         "--set integrator.fallback_step=false --set time.end=0.5 --set output.vtu=false");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out/stats.json"));
+  EXPECT_EQ(stats["completed"], true);
+  EXPECT_GE(stats["counters"]["step_cuts"].get<long>(), 1);
+  EXPECT_EQ(stats["counters"]["fallback_steps"], 0);
+  EXPECT_EQ(stats["counters"]["convergence_failures"], stats["counters"]["step_cuts"]);
+  EXPECT_EQ(stats["counters"]["steps"].get<long>(), 50 + stats["counters"]["step_cuts"].get<long>());
+  const auto probes = csv_rows(slurp(dir_ / "out/probes.csv"));
+  ASSERT_EQ(probes.size(), 2 * 11u);
+  for (std::size_t k = 0; k < probes.size(); ++k) EXPECT_NEAR(std::stod(probes[k][0]), 0.05 * (k / 2), 1e-12);
+  const auto solver = csv_rows(slurp(dir_ / "out/solver.csv"));
+  EXPECT_EQ(std::stod(solver.back()[3]), 0.01);  // back to the nominal step
 }
 
 // ---- Energy and momentum accounting, divergence ----

@@ -160,6 +160,12 @@ TEST(Scene, OtherMethodsAndOptionalFieldsParse) {
   EXPECT_EQ(e.integrator.dt, 0.01);
   EXPECT_EQ(e.integrator.newton, IntegratorSpec::Newton::full);
   EXPECT_EQ(e.integrator.max_newton_iterations, 5);
+  EXPECT_EQ(e.integrator.max_step_cuts, 5);  // defaults
+  EXPECT_TRUE(e.integrator.fallback_step);
+  const Scene c = parse_scene(with(R"("integrator": {"method": "implicit-euler", "max_step_cuts": 0,
+      "fallback_step": false})"), "a.json", "");
+  EXPECT_EQ(c.integrator.max_step_cuts, 0);
+  EXPECT_FALSE(c.integrator.fallback_step);
 
   const Scene i = parse_scene(with(R"("integrator": {"method": "ida", "atol": 1e-12, "max_order": 5})"),
                               "a.json", "");
@@ -465,6 +471,16 @@ const Malformed kMalformed[] = {
     {"integrator_newton", integrator("implicit-euler", R"("newton": "quasi")"),
      R"(integrator.newton: must be one of "linearized", "full", got string "quasi")"},
     {"integrator_tol", integrator("static", R"("tol": 0)"), "integrator.tol: must be > 0, got 0"},
+    {"integrator_step_cuts", integrator("implicit-euler", R"("max_step_cuts": 31)"),
+     "integrator.max_step_cuts: must be an integer in [0, 30], got 31"},
+    {"integrator_step_cuts_type", integrator("implicit-euler", R"("max_step_cuts": 2.5)"),
+     "integrator.max_step_cuts: expected an integer"},
+    {"integrator_step_cuts_with_ida", integrator("ida", R"("max_step_cuts": 2)"),
+     "integrator.max_step_cuts: does not apply to method 'ida'"},
+    {"integrator_fallback_type", integrator("implicit-euler", R"("fallback_step": "yes")"),
+     "integrator.fallback_step: expected true or false, got string \"yes\""},
+    {"integrator_fallback_with_static", integrator("static", R"("fallback_step": false)"),
+     "integrator.fallback_step: does not apply to method 'static'"},
     {"integrator_iterations", integrator("static", R"("max_newton_iterations": 0)"),
      "integrator.max_newton_iterations: must be an integer >= 1, got 0"},
     {"integrator_rtol", integrator("ida", R"("rtol": -1e-6)"), "integrator.rtol: must be > 0, got -1e-06"},

@@ -27,6 +27,13 @@ Options adaptive_options(const IntegratorSpec& spec) {
 }
 }  // namespace
 
+StepControl step_control(const IntegratorSpec& spec) {
+  StepControl c;
+  c.max_cuts = spec.max_step_cuts;
+  c.fallback = spec.fallback_step;
+  return c;
+}
+
 IntegratorOptions integrator_options(const IntegratorSpec& spec) {
   switch (spec.method) {
     case IntegratorSpec::Method::ida: {
@@ -45,6 +52,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.full_newton = spec.newton == IntegratorSpec::Newton::full;
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
+      o.control = step_control(spec);
       return o;
     }
     case IntegratorSpec::Method::static_solve: break;
@@ -84,6 +92,8 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"newton", o.full_newton ? "full" : "linearized"},
                   {"tol", o.tol},
                   {"max_newton_iterations", o.max_iterations},
+                  {"max_step_cuts", o.control.max_cuts},
+                  {"fallback_step", o.control.fallback && o.full_newton ? "linearized step" : "none"},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, IdaOptions>) {
           return {{"rtol", o.rtol},

@@ -18,6 +18,11 @@ namespace bbfem::cli {
 /// model's).
 MechanicalOptions mechanical_options(const Scene& scene);
 
+/// The step cutting (and budget) of a fixed-step method from its keys
+/// `max_step_cuts` and `fallback_step` (every fixed-step scheme's options
+/// take this).
+StepControl step_control(const IntegratorSpec& spec);
+
 /// The options of integrator.method (implicit-euler, ida or arkode) for the
 /// integrator block `spec`.
 IntegratorOptions integrator_options(const IntegratorSpec& spec);

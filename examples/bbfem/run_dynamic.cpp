@@ -124,6 +124,8 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   counters["rotation_updates"] = mc.rotation_updates;
   counters["svd_fallbacks"] = mc.svd_fallbacks;
   counters["singular_rotations"] = mc.singular_rotations;
+  counters["step_cuts"] = st.step_cuts;
+  counters["fallback_steps"] = st.fallback_steps;
   nlohmann::json settings = integrator_settings(options, *stepper);
   settings["degree"] = model.degree();
   settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";

@@ -21,7 +21,7 @@ inline nlohmann::json zero_counters() {
   nlohmann::json c;
   for (const char* k : {"steps", "residual_evaluations", "newton_iterations", "jacobian_evaluations",
                         "linear_setups", "error_test_failures", "convergence_failures",
-                        "rotation_updates", "svd_fallbacks"})
+                        "rotation_updates", "svd_fallbacks", "step_cuts"})
     c[k] = 0;
   return c;
 }

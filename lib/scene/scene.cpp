@@ -69,7 +69,8 @@ bool applies_to(Method method, const std::string& key) {
   static const Keys common = {"method", "tangent"};
   static const std::vector<std::pair<Method, Keys>> by_method = {
       {Method::static_solve, {"tol", "max_newton_iterations", "linear_solver"}},
-      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver"}},
+      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step",
+                                "linear_solver"}},
       {Method::ida, {"rtol", "atol", "max_order", "max_step", "linear_solver"}},
       {Method::arkode, {"rtol", "atol", "table", "max_step", "linear_solver"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
@@ -395,8 +396,8 @@ void read_initial(const Reader& r, InitialSpec& initial) {
 }
 
 IntegratorSpec read_integrator(const Reader& r) {
-  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rtol", "atol",
-                "max_order", "table", "max_step", "tangent", "linear_solver"});
+  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step",
+                "rtol", "atol", "max_order", "table", "max_step", "tangent", "linear_solver"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
@@ -407,6 +408,8 @@ IntegratorSpec read_integrator(const Reader& r) {
   r.choice("newton", s.newton, kNewton);
   r.number("tol", s.tol, positive);
   r.integer("max_newton_iterations", s.max_newton_iterations, 1);
+  r.integer("max_step_cuts", s.max_step_cuts, 0, 30);
+  r.boolean("fallback_step", s.fallback_step);
   r.number("rtol", s.rtol, positive);
   r.number("atol", s.atol, positive);
   r.integer("max_order", s.max_order, 1, 5);

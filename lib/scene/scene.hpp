@@ -47,6 +47,12 @@ struct IntegratorSpec {
   enum class Newton { linearized, full } newton = Newton::linearized;
   double tol = 1e-8;
   int max_newton_iterations = 20;
+  // fixed-step methods: a failed step is retried as two halves, down to
+  // dt / 2^max_step_cuts
+  int max_step_cuts = 5;
+  // ... and a step that fails at dt / 2^max_step_cuts is taken by the
+  // method's fallback (implicit Euler: the linearized step)
+  bool fallback_step = true;
   // ida / arkode
   double rtol = 1e-6;
   double atol = 1e-9;
