@@ -32,6 +32,14 @@ Options adaptive_options(const IntegratorSpec& spec) {
 }
 }  // namespace
 
+StepControl step_control(const IntegratorSpec& spec) {
+  StepControl c;
+  c.max_cuts = spec.max_step_cuts;
+  c.fallback = spec.fallback_step;
+  c.max_steps = spec.max_steps;
+  return c;
+}
+
 IntegratorOptions integrator_options(const IntegratorSpec& spec) {
   switch (spec.method) {
     case IntegratorSpec::Method::ida: {
@@ -50,7 +58,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.full_newton = spec.newton == IntegratorSpec::Newton::full;
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
-      o.control.max_steps = spec.max_steps;
+      o.control = step_control(spec);
       return o;
     }
     case IntegratorSpec::Method::generalized_alpha: {
@@ -59,7 +67,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.rho_inf = spec.rho_inf;
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
-      o.control.max_steps = spec.max_steps;
+      o.control = step_control(spec);
       return o;
     }
     case IntegratorSpec::Method::static_solve: break;
@@ -129,6 +137,8 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"tol", o.tol},
                   {"max_newton_iterations", o.max_iterations},
                   {"max_steps", o.control.max_steps},
+                  {"max_step_cuts", o.control.max_cuts},
+                  {"fallback_step", o.control.fallback && o.full_newton ? "linearized step" : "none"},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, GeneralizedAlphaOptions>) {
           const GeneralizedAlphaParameters p = GeneralizedAlphaParameters::from_rho_inf(o.rho_inf);
@@ -143,6 +153,7 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"tol", o.tol},
                   {"max_newton_iterations", o.max_iterations},
                   {"max_steps", o.control.max_steps},
+                  {"max_step_cuts", o.control.max_cuts},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, IdaOptions>) {
           nlohmann::json s = step_control_settings(o, dynamic_cast<const IdaIntegrator&>(integrator).options());

@@ -126,6 +126,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   counters["svd_fallbacks"] = mc.svd_fallbacks;
   counters["step_cuts"] = st.step_cuts;
   counters["singular_rotations"] = mc.singular_rotations;
+  counters["fallback_steps"] = st.fallback_steps;
   // After the counters: its force evaluation is not the run's.
   double residual_norm = std::numeric_limits<double>::quiet_NaN();  // null in stats.json
   try {

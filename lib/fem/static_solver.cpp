@@ -133,7 +133,10 @@ class LoadStepper {
     // a small increment must not ask for a residual below the force's
     // round-off floor, and the intermediate equilibria need no more
     // accuracy than the final one.
+    // The target is the residual itself, so the update test (newton.hpp),
+    // which would accept a point short of it, is off.
     NewtonOptions newton_options = options_.newton;
+    newton_options.step_tol = 0;
     problem_.residual(r_.u, g_);
     const double g0 = g_.norm(), load = f_ext_.norm();
     if (g0 > 0 && std::isfinite(g0) && load > 0) newton_options.tol = options_.newton.tol * load / g0;

@@ -72,12 +72,14 @@ bool applies_to(Method method, const std::string& key) {
   static const Keys common = {"method", "tangent"};
   static const std::vector<std::pair<Method, Keys>> by_method = {
       {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver"}},
-      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "linear_solver", "max_steps"}},
+      {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step",
+                                "linear_solver", "max_steps"}},
       {Method::ida, {"rtol", "atol", "atol_velocity", "max_order", "max_step", "min_step", "max_steps",
                      "linear_solver"}},
       {Method::arkode, {"rtol", "atol", "atol_velocity", "table", "max_step", "min_step", "max_steps",
                         "linear_solver"}},
-      {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "linear_solver", "max_steps"}}};
+      {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "max_step_cuts", "linear_solver",
+                                   "max_steps"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   if (in(common)) return true;
   for (const auto& [m, keys] : by_method)
@@ -428,9 +430,9 @@ void check_step_budget(const Scene& s) {
 }
 
 IntegratorSpec read_integrator(const Reader& r) {
-  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "rho_inf", "rtol", "atol",
-                "atol_velocity", "max_order", "table", "max_step", "min_step", "max_steps", "load_steps",
-                "tangent", "linear_solver"});
+  r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step", "rho_inf",
+                "rtol", "atol", "atol_velocity", "max_order", "table", "max_step", "min_step", "max_steps",
+                "load_steps", "tangent", "linear_solver"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
@@ -444,6 +446,8 @@ IntegratorSpec read_integrator(const Reader& r) {
   r.integer("max_newton_iterations", s.max_newton_iterations, 1);
   r.integer("load_steps", s.load_steps, 1);
   r.number("rho_inf", s.rho_inf, unit_closed);
+  r.integer("max_step_cuts", s.max_step_cuts, 0, 30);
+  r.boolean("fallback_step", s.fallback_step);
   r.number("rtol", s.rtol, positive);
   r.number("atol", s.atol, positive);
   r.number("atol_velocity", s.atol_velocity, positive);

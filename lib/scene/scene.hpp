@@ -52,6 +52,12 @@ struct IntegratorSpec {
   int max_newton_iterations = 20;  // static: StaticOptions' default (50), set by the parser
   // generalized-alpha: the spectral radius at infinite frequency, in [0, 1]
   double rho_inf = 0.9;
+  // fixed-step methods: a failed step is retried as two halves, down to
+  // dt / 2^max_step_cuts
+  int max_step_cuts = 5;
+  // ... and a step that fails at dt / 2^max_step_cuts is taken by the
+  // method's fallback (implicit Euler: the linearized step)
+  bool fallback_step = true;
   // ida / arkode
   double rtol = 1e-6;
   double atol = 1e-9;           // displacement tolerance [m]
