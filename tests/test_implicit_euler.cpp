@@ -355,13 +355,20 @@ class MirroredRecovery : public ::testing::TestWithParam<Vec3> {};
 TEST_P(MirroredRecovery, FullNewtonAtDt0005CompletesAndRecoversTheShape) {
   // An exact reflection (scale [-1, 1, 1]; a point inversion [-1, -1, -1]
   // is the same up to a rigid rotation and gives the same counts): every
-  // element's S has eigenvalues (1, 1, -1), where R is not unique and
-  // the consistent force not continuous, so g has no root that Newton finds
+  // element's S has eigenvalues (1, 1, -1), where R is not unique and the
+  // consistent force not continuous, so g has no root that Newton finds
   // near w = 0 at any step size (the residual histories are the same at dt
   // and dt / 32). Cut to the floor, such a step is taken by the linearized
-  // fallback; a few of them move the elements off that set, and full
-  // Newton takes over at the nominal dt.
-  ScaledCube c(GetParam());
+  // fallback; a few of them move the elements off that set, and full Newton
+  // takes over at the nominal dt. Which way each element unfolds is decided
+  // by round-off there, so the run is sensitive to its settings (measured:
+  // with max_newton_iterations 8, 12 or 30 it hits the strain bound near
+  // t = 0.09 after more fallbacks; it completes with 20, the default, and
+  // with 30 and max_step_cuts 8 or 10). A nearly mirrored start ([-1, 1,
+  // 0.9]) is smooth: cuts, no fallback, whatever the settings.
+  const Vec3 scale = GetParam();
+  const bool exact_reflection = scale.cwiseAbs() == Vec3::Ones();
+  ScaledCube c(scale);
   const double e0 = shape_error(c.model, c.u0);
   ImplicitEuler euler(c.system, {0.005, true, 1e-8, 20});
   State s{0.0, c.u0, c.zero};
@@ -376,23 +383,27 @@ TEST_P(MirroredRecovery, FullNewtonAtDt0005CompletesAndRecoversTheShape) {
   const double late = double(std::accumulate(its.end() - 100, its.end(), 0)) / 100;
   std::printf("scale (%g, %g, %g): shape error %.3g -> %.3g; %ld steps, %ld cuts, %ld fallbacks, %ld convergence "
               "failures, %.2f iterations per step over the last 100\n",
-              GetParam().x(), GetParam().y(), GetParam().z(), e0, e, st.steps, st.step_cuts, st.fallback_steps,
+              scale.x(), scale.y(), scale.z(), e0, e, st.steps, st.step_cuts, st.fallback_steps,
               st.convergence_failures, late);
   ASSERT_EQ(times.size(), 13u);
   for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], 0.25 * k, 1e-12);
-  // Measured: shape error 1 -> 1.3e-5 after 3 s, 26 cuts, 4 fallback
-  // steps, 2.0 iterations per step at the end; bounds 1e-4 and 3.
+  // Measured: shape error 1 -> 1.3e-5 after 3 s, 26 cuts, 4 fallback steps
+  // (exact reflection); 0.95 -> 6.5e-6, 2 cuts (nearly mirrored); 1.9-2.0
+  // iterations per step at the end; bounds 1e-4 and 3.
   EXPECT_GT(e0, 0.5);
   EXPECT_LT(e, 1e-4);
   EXPECT_GT(st.step_cuts, 0);
-  EXPECT_GT(st.fallback_steps, 0);
+  if (exact_reflection) EXPECT_GT(st.fallback_steps, 0);
+  else EXPECT_EQ(st.fallback_steps, 0);
   EXPECT_EQ(c.inverted(s.u), 0);
   EXPECT_DOUBLE_EQ(st.last_step, 0.005);
   EXPECT_LT(late, 3.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Starts, MirroredRecovery, ::testing::Values(Vec3(-1, 1, 1)),
-                         [](const auto&) { return std::string("Mirrored"); });
+INSTANTIATE_TEST_SUITE_P(Starts, MirroredRecovery, ::testing::Values(Vec3(-1, 1, 1), Vec3(-1, 1, 0.9)),
+                         [](const auto& info) {
+                           return info.param.z() == 1 ? std::string("Mirrored") : std::string("NearlyMirrored");
+                         });
 
 TEST(ImplicitEuler, LinearizedSchemeStaysBoundedFromAMirroredStart) {
   // With the exact Hessian of the mirrored elements (indefinite) the one
