@@ -28,6 +28,14 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(KLU REQUIRED)
 find_package(CHOLMOD REQUIRED)
+# hypre's BoomerAMG for the pcg solver's amg preconditioner: optional (the
+# other preconditioners need nothing), on by default where hypre and its MPI
+# are found.
+find_package(HYPRE QUIET)
+option(BBFEM_WITH_HYPRE "Algebraic multigrid (hypre BoomerAMG, with MPI) for the pcg solver" ${HYPRE_FOUND})
+if(BBFEM_WITH_HYPRE AND NOT HYPRE_FOUND)
+  find_package(HYPRE REQUIRED)
+endif()
 
 # Headers are included as <bbfem/<topic>/x.hpp> in the tree as after install:
 # a link farm in the build tree maps bbfem/<topic> onto the source folders.

@@ -1,3 +1,4 @@
+#include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/integrators/generalized_alpha.hpp>
 
 #include <bbfem/linalg/newton.hpp>
@@ -154,9 +155,7 @@ GeneralizedAlpha::GeneralizedAlpha(MechanicalSystem& system, const GeneralizedAl
       solver_(solver ? std::move(solver) : make_klu_solver()) {
   if (!(options.tol > 0)) throw InputError("generalized-alpha: tol must be > 0");
   if (options.max_iterations < 1) throw InputError("generalized-alpha: max_iterations must be >= 1");
-  MatrixProperties properties;
-  properties.symmetric = system.symmetric_tangent();
-  solver_->analyze(system.model().pattern, properties);
+  solver_->analyze(system.model().pattern, matrix_properties(system.model(), system.symmetric_tangent()));
   problem_ = std::make_unique<StepProblem>(system_, *solver_, parameters_, stats_);
 }
 

@@ -1,5 +1,6 @@
 #include <bbfem/integrators/ida_integrator.hpp>
 
+#include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/integrators/details/condensed_newton.hpp>
 #include <bbfem/integrators/details/sundials_adapter.hpp>
 #include <bbfem/integrators/details/sundials_support.hpp>
@@ -73,7 +74,7 @@ struct IdaIntegrator::Impl final : Adapter {
   /// Consistent y'(t0) = [v0; a0] with M a0 = f_ext - f(u0) - D v0.
   void consistent_derivative() {
     if (!mass_factored) {
-      mass_solver->analyze(system.mass(), MatrixProperties{true, {}});
+      mass_solver->analyze(system.mass(), matrix_properties(system.model(), true));
       mass_solver->factor(system.mass());
       mass_factored = true;
     }

@@ -1,3 +1,4 @@
+#include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/integrators/implicit_euler.hpp>
 
 #include <bbfem/util/error.hpp>
@@ -122,9 +123,7 @@ ImplicitEuler::ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOption
   if (!(options.tol > 0)) throw InputError("implicit Euler: tol must be > 0");
   if (!(options.atol >= 0)) throw InputError("implicit Euler: atol must be >= 0");
   if (options.max_iterations < 1) throw InputError("implicit Euler: max_iterations must be >= 1");
-  MatrixProperties properties;
-  properties.symmetric = system.symmetric_tangent();
-  solver_->analyze(system.model().pattern, properties);
+  solver_->analyze(system.model().pattern, matrix_properties(system.model(), system.symmetric_tangent()));
   problem_ = std::make_unique<StepProblem>(system_, *solver_, stats_);
 }
 

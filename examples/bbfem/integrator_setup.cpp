@@ -32,6 +32,13 @@ Options adaptive_options(const IntegratorSpec& spec) {
 }
 }  // namespace
 
+std::string linear_solver_key(const LinearSolver& solver) {
+  const std::string name = solver.name();
+  if (name.rfind("cholmod", 0) == 0) return "cholmod";
+  if (name.rfind("pcg", 0) == 0) return "pcg";
+  return "klu";
+}
+
 StepControl step_control(const IntegratorSpec& spec) {
   StepControl c;
   c.max_cuts = spec.max_step_cuts;
@@ -83,10 +90,36 @@ StaticOptions static_options(const IntegratorSpec& spec) {
   return o;
 }
 
+IterativeSolveOptions iterative_options(const IntegratorSpec& spec) {
+  IterativeSolveOptions o;
+  switch (spec.preconditioner) {
+    case IntegratorSpec::Preconditioner::automatic: break;  // amg with hypre, else ic
+    case IntegratorSpec::Preconditioner::amg: o.preconditioner = Preconditioner::amg; break;
+    case IntegratorSpec::Preconditioner::ic: o.preconditioner = Preconditioner::incomplete_cholesky; break;
+    case IntegratorSpec::Preconditioner::jacobi: o.preconditioner = Preconditioner::jacobi; break;
+  }
+  // The linear tolerance from the nonlinear one (README, "Iterative
+  // solvers"): the Newton schemes test ||g|| <= tol ||g0||, and a linear
+  // residual of 1e-2 tol ||g_k|| <= 1e-2 tol ||g0|| stays two orders below
+  // that threshold; SUNDIALS' matrix-based Newton assumes exact solves and
+  // gives no tolerance, so the condensed system is solved to 1e-3 rtol,
+  // well inside the error test's weights rtol |y| + atol.
+  const bool adaptive = spec.method == IntegratorSpec::Method::ida || spec.method == IntegratorSpec::Method::arkode;
+  o.rtol = adaptive ? 1e-3 * spec.rtol : 1e-2 * spec.tol;
+  return o;
+}
+
 std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec) {
   switch (spec.linear_solver) {
     case IntegratorSpec::LinearSolver::klu: return make_klu_solver();
     case IntegratorSpec::LinearSolver::cholmod: return make_cholmod_solver();
+    case IntegratorSpec::LinearSolver::pcg: {
+      const IterativeSolveOptions o = iterative_options(spec);
+      if (o.preconditioner == Preconditioner::amg && !amg_available())
+        throw InputError("integrator.preconditioner: 'amg' needs hypre, and this bbfem was built without it "
+                         "(CMake option BBFEM_WITH_HYPRE); expected 'ic' or 'jacobi'");
+      return make_pcg_solver(o);
+    }
     case IntegratorSpec::LinearSolver::full2n: break;
   }
   return nullptr;
@@ -97,7 +130,7 @@ namespace {
 std::string linear_solver_key(const TimeIntegrator& integrator) {
   const LinearSolver* s = integrator.linear_solver();
   if (!s) return "full2n";
-  return s->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu";
+  return cli::linear_solver_key(*s);
 }
 
 /// The tolerances and step limits IDA and ARKODE share, as used: `used`

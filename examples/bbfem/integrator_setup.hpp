@@ -36,6 +36,11 @@ StaticOptions static_options(const IntegratorSpec& spec);
 /// that integrator.linear_solver names: KLU or CHOLMOD; nullptr for full2n
 /// (IDA and ARKODE then use SUNDIALS' KLU on the 2n x 2n matrix).
 std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec);
+/// The pcg solver's settings from the scene: the preconditioner and the
+/// relative residual tied to the nonlinear tolerance.
+IterativeSolveOptions iterative_options(const IntegratorSpec& spec);
+/// "klu", "cholmod" or "pcg", from the solver's name.
+std::string linear_solver_key(const LinearSolver& solver);
 
 /// The method's settings as they are used, for stats.json (IDA and ARKODE:
 /// atol_velocity after the default rule, and the rule).

@@ -107,7 +107,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   counters["step_cuts"] = r.load_step_cuts;
   nlohmann::json settings = {{"degree", model.degree()},
                              {"material", linear ? "linear" : "corotational"},
-                             {"linear_solver", solver->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu"}};
+                             {"linear_solver", linear_solver_key(*solver)}};
   double seconds_assembly = r.seconds_assembly, seconds_rotations = 0;
   if (system) {
     const MechanicalCounters& mc = system->counters();

@@ -33,11 +33,12 @@ inline nlohmann::json zero_counters() {
 
 inline nlohmann::json linear_solver_stats(const LinearSolver& solver) {
   const LinearSolverStats& s = solver.stats();
-  return {{"name", solver.name()},
+  nlohmann::json j = {{"name", solver.name()},
           {"analyses", s.analyses},
           {"factorizations", s.factorizations},
           {"refactorizations", s.refactorizations},
           {"solves", s.solves},
+          {"iterations", s.iterations},
           {"factor_nonzeros", s.factor_nonzeros},
           {"fallbacks", s.fallbacks},
           {"rcond", s.rcond},
@@ -49,6 +50,8 @@ inline nlohmann::json linear_solver_stats(const LinearSolver& solver) {
           {"condition_estimates", s.condition_estimates},
           {"forward_error_bound", forward_error_bound(s)},
           {"seconds_checks", s.seconds_checks}};
+  if (solver.is_iterative()) j["preconditioner"] = s.preconditioner;
+  return j;
 }
 
 /// The warning (one line on stderr, once per run: call it once at the end)

@@ -1,5 +1,7 @@
 #include <bbfem/integrators/details/condensed_newton.hpp>
 
+#include <bbfem/fem/matrix_properties.hpp>
+
 #include <nvector/nvector_serial.h>
 
 namespace bbfem::sundials {
@@ -130,9 +132,7 @@ void CondensedNewton::setup() {
       break;
   }
   if (!analysed_) {
-    MatrixProperties properties;
-    properties.symmetric = form_ == NewtonForm::mass || system_.symmetric_tangent();
-    solver_->analyze(A_, properties);
+    solver_->analyze(A_, matrix_properties(system_.model(), form_ == NewtonForm::mass || system_.symmetric_tangent()));
     analysed_ = true;
   }
   solver_->factor(A_);

@@ -25,6 +25,8 @@
 // with a load stepping of its own).
 #include <bbfem/fem/static_solver.hpp>
 
+#include <bbfem/fem/matrix_properties.hpp>
+
 #include <bbfem/util/timer.hpp>
 
 #include <cmath>
@@ -199,9 +201,7 @@ StaticResult solve_static(MechanicalSystem& system, LinearSolver& solver, const 
   if (r.u.size() != system.size())
     throw InputError("solve_static: the initial guess has " + std::to_string(r.u.size()) + " entries, not " +
                      std::to_string(system.size()));
-  MatrixProperties properties;
-  properties.symmetric = system.symmetric_tangent();
-  solver.analyze(system.model().pattern, properties);
+  solver.analyze(system.model().pattern, matrix_properties(system.model(), system.symmetric_tangent()));
   EquilibriumProblem problem(solver, r);
   problem.use_system(system);
   const Eigen::VectorXd& f_ext = system.external_force();
@@ -231,9 +231,7 @@ StaticResult solve_linear_static(const Model& model, const Eigen::VectorXd& f, L
   CscMatrix K;
   assemble_stiffness(model, K);
   r.seconds_assembly = t.seconds();
-  MatrixProperties properties;
-  properties.symmetric = true;
-  solver.analyze(K, properties);
+  solver.analyze(K, matrix_properties(model, true));
   EquilibriumProblem problem(solver, r);
   problem.use_fixed(K);
   problem.set_load(f);

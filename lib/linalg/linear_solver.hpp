@@ -2,7 +2,8 @@
 // Newton systems with the effective matrix A = alpha M + beta D + gamma K(u):
 // analyse a pattern once, factor (or refactor, or set up a preconditioner
 // for) values, solve. Direct and iterative solvers implement the same
-// interface; this build ships KLU and CHOLMOD.
+// interface; this build ships KLU, CHOLMOD and preconditioned Krylov
+// solvers (pcg_solver.cpp).
 //
 // Direct solves check themselves (lib/linalg/details/checked_solve.hpp):
 // after a solve of A x = b (the first after each factorization and every
@@ -26,6 +27,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace bbfem {
 
@@ -39,6 +41,11 @@ struct MatrixProperties {
   /// modes over the free DOFs, for algebraic multigrid), or empty. Direct
   /// solvers ignore it.
   Eigen::MatrixXd near_null_space;
+  /// The displacement component (0, 1, 2) of every free DOF, or empty when
+  /// every node keeps all three (free DOFs then interleave x, y, z per
+  /// node). For systems AMG, which needs to know which unknowns belong to
+  /// one function (lib/linalg/details/hypre_amg.cpp).
+  std::vector<int> dof_component;
 };
 
 struct LinearSolverStats {
@@ -48,6 +55,7 @@ struct LinearSolverStats {
   int solves = 0;
   long iterations = 0;       // total iterations of an iterative solver (0 for direct ones)
   int last_iterations = 0;   // of the latest solve
+  std::string preconditioner;  // an iterative solver's: "amg", "ic" or "jacobi"
   long factor_nonzeros = 0;  // L + U (+ off-diagonal blocks) of the last factorization
   /// Cheap reciprocal condition estimate of the last factorization: KLU's
   /// min |u_ii| / max |u_ii|, CHOLMOD's (min l_ii / max l_ii)^2. Often
@@ -147,5 +155,53 @@ std::unique_ptr<LinearSolver> make_klu_solver(KluOrdering ordering = KluOrdering
 /// definite; the next factor() tries Cholesky again. The condition
 /// estimate is Hager's 1-norm estimator on the Cholesky solves.
 std::unique_ptr<LinearSolver> make_cholmod_solver(const DirectSolveOptions& options = {});
+
+/// The preconditioner of make_pcg_solver: BoomerAMG (hypre's algebraic
+/// multigrid, one V-cycle per application; only when bbfem is built with
+/// BBFEM_WITH_HYPRE), an incomplete Cholesky factor (Eigen's
+/// IncompleteCholesky: threshold IC with a diagonal shift retried on
+/// breakdown, on an AMD ordering), or the inverse diagonal (Jacobi).
+enum class Preconditioner { amg, incomplete_cholesky, jacobi };
+
+/// The name a scene file and stats.json use: "amg", "ic", "jacobi".
+const char* preconditioner_key(Preconditioner p);
+
+/// True when this build has hypre's BoomerAMG (CMake option BBFEM_WITH_HYPRE).
+bool amg_available();
+
+/// Settings of the iterative solver.
+struct IterativeSolveOptions {
+  /// amg where available (the best measured on P2 elasticity, README
+  /// "Iterative solvers"), else incomplete_cholesky.
+  Preconditioner preconditioner = amg_available() ? Preconditioner::amg : Preconditioner::incomplete_cholesky;
+  /// Relative residual ||b - A x||_2 <= rtol ||b||_2 of solve(b), which
+  /// starts from x = 0 (solve(b, x, tolerance) takes its own). > 0.
+  double rtol = 1e-10;
+  int max_iterations = 1000;  // per solve, >= 1
+  /// The preconditioner built on an older matrix is kept while a solve
+  /// needs at most rebuild_growth times the iterations of the first solve
+  /// after its setup (and at most rebuild_iterations, when > 0); past that,
+  /// the next factor() builds it anew. >= 1.
+  double rebuild_growth = 2.0;
+  int rebuild_iterations = 0;
+  /// Krylov vectors kept between restarts of GMRES (unsymmetric matrices).
+  int gmres_restart = 50;
+};
+
+/// Preconditioned Krylov solver. factor(A) copies A's values (the
+/// operator) and sets up the preconditioner only when there is none, when
+/// the previous solve asked for a rebuild (its iterations grew past the
+/// thresholds above) or when a solve failed on a preconditioner of an
+/// older matrix; stats().factorizations counts those setups. Solves:
+/// - analysed symmetric: conjugate gradients; when CG meets p.Ap <= 0 the
+///   matrix is indefinite and the solve restarts with MINRES (same
+///   preconditioner, which must be positive definite), as do the further
+///   solves on the same factor(); counted in stats().fallbacks;
+/// - analysed unsymmetric (or a preconditioner MINRES finds indefinite):
+///   restarted GMRES, right-preconditioned.
+/// A solve that does not reach its tolerance in max_iterations even after
+/// a fresh preconditioner throws SolverError. Throws InputError for
+/// invalid options or amg in a build without hypre.
+std::unique_ptr<LinearSolver> make_pcg_solver(const IterativeSolveOptions& options = {});
 
 }  // namespace bbfem

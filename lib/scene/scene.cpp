@@ -52,7 +52,13 @@ const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec:
 const NameTable<IntegratorSpec::LinearSolver> kLinearSolvers = {
     {"klu", IntegratorSpec::LinearSolver::klu},
     {"cholmod", IntegratorSpec::LinearSolver::cholmod},
+    {"pcg", IntegratorSpec::LinearSolver::pcg},
     {"full2n", IntegratorSpec::LinearSolver::full2n}};
+const NameTable<IntegratorSpec::Preconditioner> kPreconditioners = {
+    {"auto", IntegratorSpec::Preconditioner::automatic},
+    {"amg", IntegratorSpec::Preconditioner::amg},
+    {"ic", IntegratorSpec::Preconditioner::ic},
+    {"jacobi", IntegratorSpec::Preconditioner::jacobi}};
 const NameTable<BoxSplit> kBoxSplits = {{"kuhn", BoxSplit::kuhn}, {"mirrored", BoxSplit::mirrored}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
@@ -71,15 +77,15 @@ bool applies_to(Method method, const std::string& key) {
   using Keys = std::vector<std::string>;
   static const Keys common = {"method", "tangent"};
   static const std::vector<std::pair<Method, Keys>> by_method = {
-      {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver"}},
+      {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver", "preconditioner"}},
       {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step",
-                                "linear_solver", "max_steps"}},
+                                "linear_solver", "preconditioner", "max_steps"}},
       {Method::ida, {"rtol", "atol", "atol_velocity", "max_order", "max_step", "min_step", "max_steps",
-                     "linear_solver"}},
+                     "linear_solver", "preconditioner"}},
       {Method::arkode, {"rtol", "atol", "atol_velocity", "table", "max_step", "min_step", "max_steps",
-                        "linear_solver"}},
+                        "linear_solver", "preconditioner"}},
       {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "max_step_cuts", "linear_solver",
-                                   "max_steps"}}};
+                                   "preconditioner", "max_steps"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   if (in(common)) return true;
   for (const auto& [m, keys] : by_method)
@@ -432,7 +438,7 @@ void check_step_budget(const Scene& s) {
 IntegratorSpec read_integrator(const Reader& r) {
   r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step", "rho_inf",
                 "rtol", "atol", "atol_velocity", "max_order", "table", "max_step", "min_step", "max_steps",
-                "load_steps", "tangent", "linear_solver"});
+                "load_steps", "tangent", "linear_solver", "preconditioner"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
@@ -464,7 +470,13 @@ IntegratorSpec read_integrator(const Reader& r) {
   if (s.linear_solver == IntegratorSpec::LinearSolver::full2n && s.method != Method::ida &&
       s.method != Method::arkode)
     r.at().key("linear_solver").fail("'full2n' applies to methods 'ida' and 'arkode' only, not '" +
-                                     name_of(kMethods, s.method) + "'; expected 'klu' or 'cholmod'");
+                                     name_of(kMethods, s.method) + "'; expected 'klu', 'cholmod' or 'pcg'");
+  if (r.has("preconditioner")) {
+    r.choice("preconditioner", s.preconditioner, kPreconditioners);
+    if (s.linear_solver != IntegratorSpec::LinearSolver::pcg)
+      r.at().key("preconditioner").fail("applies to linear_solver 'pcg' only, not '" +
+                                        name_of(kLinearSolvers, s.linear_solver) + "'");
+  }
   return s;
 }
 

@@ -76,8 +76,12 @@ struct IntegratorSpec {
   // every method: the solver of the n x n effective matrix (the stiffness
   // for static), KLU (default) or CHOLMOD (supernodal Cholesky, with an LU
   // fallback for indefinite matrices); ida / arkode only: full2n, SUNDIALS'
-  // KLU on the full 2n x 2n Jacobian (the reference).
-  enum class LinearSolver { klu, cholmod, full2n } linear_solver = LinearSolver::klu;
+  // KLU on the full 2n x 2n Jacobian (the reference); pcg: preconditioned
+  // conjugate gradients (MINRES / GMRES where indefinite / unsymmetric).
+  enum class LinearSolver { klu, cholmod, pcg, full2n } linear_solver = LinearSolver::klu;
+  // linear_solver pcg only: its preconditioner; auto is amg when bbfem has
+  // hypre, else ic.
+  enum class Preconditioner { automatic, amg, ic, jacobi } preconditioner = Preconditioner::automatic;
 };
 
 struct TimeSpec {
