@@ -36,6 +36,11 @@
 // Tested in tests/test_iterative_solver.cpp (AMG-preconditioned CG against
 // KLU on P2 elasticity effective matrices, with and without the rigid
 // modes, on a partially clamped model).
+// MPI's C interface only (OpenMPI's and MPICH's mpi.h otherwise pull in the
+// deprecated C++ bindings, and with them a link dependency on libmpi_cxx).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+
 #include <bbfem/linalg/details/hypre_amg.hpp>
 
 #include <bbfem/util/error.hpp>
@@ -132,6 +137,7 @@ struct AmgPreconditioner::Impl {
   std::unique_ptr<Vector> b, x;
   std::vector<std::unique_ptr<Vector>> modes;  // the rotations, for the interpolation
   std::vector<HYPRE_ParVector> handles;       // of modes, as hypre takes them
+  bool used_modes = false;                    // by the last hierarchy
 
   ~Impl() { release(); }
 
@@ -192,30 +198,49 @@ struct AmgPreconditioner::Impl {
     check(HYPRE_IJMatrixGetObject(matrix, &object), "HYPRE_IJMatrixGetObject");
     auto* parcsr = static_cast<HYPRE_ParCSRMatrix>(object);
 
+    // The rigid rotations in the interpolation: hypre 2.26's setup fails
+    // on some mass-dominated matrices with them (an error in argument 1
+    // from the GM interpolation on a coarse level, measured on P2 boxes);
+    // the hierarchy is then built again without, as unknown-based systems
+    // AMG with nodal coarsening.
+    try {
+      build(parcsr, true);
+      used_modes = true;
+    } catch (const SolverError&) {
+      HYPRE_BoomerAMGDestroy(amg);
+      amg = nullptr;
+      HYPRE_ClearAllErrors();
+      build(parcsr, false);
+      used_modes = false;
+    }
+  }
+
+  void build(HYPRE_ParCSRMatrix parcsr, bool with_modes) {
     check(HYPRE_BoomerAMGCreate(&amg), "HYPRE_BoomerAMGCreate");
-    HYPRE_BoomerAMGSetPrintLevel(amg, 0);
-    HYPRE_BoomerAMGSetMaxIter(amg, 1);  // one V-cycle per application
-    HYPRE_BoomerAMGSetTol(amg, 0.0);
-    HYPRE_BoomerAMGSetMaxLevels(amg, settings.max_levels);
-    HYPRE_BoomerAMGSetStrongThreshold(amg, settings.strong_threshold);
-    HYPRE_BoomerAMGSetCoarsenType(amg, settings.coarsen_type);
-    HYPRE_BoomerAMGSetInterpType(amg, settings.interp_type);
-    HYPRE_BoomerAMGSetAggNumLevels(amg, settings.agg_levels);
-    HYPRE_BoomerAMGSetRelaxType(amg, settings.relax_type);
-    HYPRE_BoomerAMGSetRelaxOrder(amg, 0);  // lexicographic: the symmetric sweep stays symmetric
+    check(HYPRE_BoomerAMGSetPrintLevel(amg, 0), "HYPRE_BoomerAMGSetPrintLevel");
+    check(HYPRE_BoomerAMGSetMaxIter(amg, 1), "HYPRE_BoomerAMGSetMaxIter");  // one V-cycle per application
+    check(HYPRE_BoomerAMGSetTol(amg, 0.0), "HYPRE_BoomerAMGSetTol");
+    check(HYPRE_BoomerAMGSetMaxLevels(amg, settings.max_levels), "HYPRE_BoomerAMGSetMaxLevels");
+    check(HYPRE_BoomerAMGSetStrongThreshold(amg, settings.strong_threshold), "HYPRE_BoomerAMGSetStrongThreshold");
+    check(HYPRE_BoomerAMGSetCoarsenType(amg, settings.coarsen_type), "HYPRE_BoomerAMGSetCoarsenType");
+    check(HYPRE_BoomerAMGSetInterpType(amg, settings.interp_type), "HYPRE_BoomerAMGSetInterpType");
+    check(HYPRE_BoomerAMGSetAggNumLevels(amg, settings.agg_levels), "HYPRE_BoomerAMGSetAggNumLevels");
+    check(HYPRE_BoomerAMGSetRelaxType(amg, settings.relax_type), "HYPRE_BoomerAMGSetRelaxType");
+    check(HYPRE_BoomerAMGSetRelaxOrder(amg, 0), "HYPRE_BoomerAMGSetRelaxOrder");  // lexicographic: the symmetric sweep stays symmetric
     const bool whole_nodes = properties.dof_component.empty();
     if (settings.num_functions > 1) {
-      HYPRE_BoomerAMGSetNumFunctions(amg, settings.num_functions);
+      check(HYPRE_BoomerAMGSetNumFunctions(amg, settings.num_functions), "HYPRE_BoomerAMGSetNumFunctions");
       if (!whole_nodes) {
         // hypre takes ownership of the map (frees it with the solver).
         auto* map = static_cast<HYPRE_Int*>(std::malloc(sizeof(HYPRE_Int) * static_cast<std::size_t>(n)));
         for (int i = 0; i < n; ++i) map[i] = properties.dof_component[i];
-        HYPRE_BoomerAMGSetDofFunc(amg, map);
+        check(HYPRE_BoomerAMGSetDofFunc(amg, map), "HYPRE_BoomerAMGSetDofFunc");
       }
       if (whole_nodes && settings.nodal > 0) {
-        HYPRE_BoomerAMGSetNodal(amg, settings.nodal);
+        check(HYPRE_BoomerAMGSetNodal(amg, settings.nodal), "HYPRE_BoomerAMGSetNodal");
         const int rotations = static_cast<int>(properties.near_null_space.cols()) - settings.num_functions;
-        if (settings.interp_vec_variant > 0 && rotations > 0 && properties.near_null_space.rows() == n) {
+        if (with_modes && settings.interp_vec_variant > 0 && rotations > 0 &&
+            properties.near_null_space.rows() == n) {
           if (modes.empty())
             for (int k = 0; k < rotations; ++k) {
               modes.push_back(std::make_unique<Vector>(n));
@@ -223,10 +248,10 @@ struct AmgPreconditioner::Impl {
             }
           handles.clear();
           for (auto& m : modes) handles.push_back(m->par);
-          HYPRE_BoomerAMGSetInterpVecVariant(amg, settings.interp_vec_variant);
+          check(HYPRE_BoomerAMGSetInterpVecVariant(amg, settings.interp_vec_variant), "HYPRE_BoomerAMGSetInterpVecVariant");
           // hypre keeps the handles' array and the fine-level vectors
           // without taking ownership (it frees only the coarse levels' own).
-          HYPRE_BoomerAMGSetInterpVectors(amg, rotations, handles.data());
+          check(HYPRE_BoomerAMGSetInterpVectors(amg, rotations, handles.data()), "HYPRE_BoomerAMGSetInterpVectors");
         }
       }
     }
