@@ -1,6 +1,7 @@
 // Scene-level tests: the bbfem program run on scene files, its output folder
 // and its errors.
 #include "test_support.hpp"
+#include <bbfem/linalg/linear_solver.hpp>
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -417,6 +418,49 @@ TEST_F(Cli, CholmodRunMatchesKluWithinTheTolerance) {
   EXPECT_EQ(stats["linear_solver"]["name"], "cholmod (supernodal)");
   EXPECT_GT(stats["linear_solver"]["factorizations"].get<int>(), 0);
   EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
+}
+
+TEST_F(Cli, PcgRunMatchesKluWithinTheTolerance) {
+  // The ARKODE run above and an implicit Euler one with pcg: the linear
+  // solves stop at 1e-3 rtol (ARKODE) and 1e-2 tol (Newton) relative
+  // residuals, and the probes agree with KLU's within the tolerances.
+  const std::string scene = R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [6, 1, 1]}}, "degree": 2,
+    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+    "gravity": [0, 0, -9.81], "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "time": {"end": 0.2, "output_every": 0.02},
+    "probes": [{"name": "tip", "point": [1.0, 0.1, 0.1]}], )";
+  for (const std::string integrator :
+       {R"({"method": "arkode", "rtol": 1e-6, "atol": 1e-10})",
+        R"({"method": "implicit-euler", "dt": 0.002, "newton": "full", "tol": 1e-8})"}) {
+    SCOPED_TRACE(integrator);
+    write("scene.json", scene + R"("integrator": )" + integrator + "}");
+    const Result klu = bbfem("run scene.json --out klu");
+    ASSERT_EQ(klu.status, 0) << klu.err;
+    const Result pcg = bbfem("run scene.json --out pcg --set integrator.linear_solver=pcg");
+    ASSERT_EQ(pcg.status, 0) << pcg.err;
+    const auto a = csv_rows(slurp(dir_ / "klu/probes.csv")), b = csv_rows(slurp(dir_ / "pcg/probes.csv"));
+    ASSERT_EQ(a.size(), 11u);
+    ASSERT_EQ(b.size(), a.size());
+    double scale = 0, diff = 0;
+    for (std::size_t row = 0; row < a.size(); ++row)
+      for (std::size_t c = 2; c < 5; ++c) {
+        scale = std::max(scale, std::abs(std::stod(a[row][c])));
+        diff = std::max(diff, std::abs(std::stod(a[row][c]) - std::stod(b[row][c])));
+      }
+    std::printf("pcg vs klu: probes %.2e apart, scale %.3f\n", diff, scale);
+    EXPECT_GT(scale, 1e-2);
+    EXPECT_LT(diff, 1e-6 * scale);
+    const auto stats = nlohmann::json::parse(slurp(dir_ / "pcg/stats.json"));
+    EXPECT_EQ(stats["settings"]["linear_solver"], "pcg");
+    EXPECT_EQ(stats["linear_solver"]["name"].get<std::string>().rfind("pcg", 0), 0u);
+    EXPECT_GT(stats["linear_solver"]["iterations"].get<long>(), 0);
+    EXPECT_EQ(stats["linear_solver"]["preconditioner"], bbfem::amg_available() ? "amg" : "ic");
+    EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
+  }
+  const Result jacobi = bbfem("run scene.json --out jacobi --set integrator.linear_solver=pcg"
+                              " --set integrator.preconditioner=jacobi --set time.end=0.02");
+  ASSERT_EQ(jacobi.status, 0) << jacobi.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "jacobi/stats.json"))["linear_solver"]["preconditioner"], "jacobi");
 }
 
 TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {

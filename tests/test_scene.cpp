@@ -238,6 +238,24 @@ TEST(Scene, LinearSolverOfEveryMethod) {
     EXPECT_EQ(solver_of(m + "}"), IntegratorSpec::LinearSolver::klu);
     EXPECT_EQ(solver_of(m + R"(, "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
     EXPECT_EQ(solver_of(m + R"(, "linear_solver": "cholmod"})"), IntegratorSpec::LinearSolver::cholmod);
+    EXPECT_EQ(solver_of(m + R"(, "linear_solver": "pcg"})"), IntegratorSpec::LinearSolver::pcg);
+  }
+}
+
+TEST(Scene, PreconditionerOfThePcgSolver) {
+  const auto read = [](const std::string& integrator) {
+    return parse_scene(R"({"mesh": {"box": {}}, "material": {"model": "linear"}, "integrator": )" + integrator + "}",
+                       "a.json", "")
+        .integrator;
+  };
+  for (const char* method : {"static", "implicit-euler", "ida", "arkode", "generalized-alpha"}) {
+    SCOPED_TRACE(method);
+    const std::string m = std::string(R"({"method": ")") + method + R"(", "linear_solver": "pcg")";
+    EXPECT_EQ(read(m + "}").preconditioner, IntegratorSpec::Preconditioner::automatic);
+    EXPECT_EQ(read(m + R"(, "preconditioner": "auto"})").preconditioner, IntegratorSpec::Preconditioner::automatic);
+    EXPECT_EQ(read(m + R"(, "preconditioner": "amg"})").preconditioner, IntegratorSpec::Preconditioner::amg);
+    EXPECT_EQ(read(m + R"(, "preconditioner": "ic"})").preconditioner, IntegratorSpec::Preconditioner::ic);
+    EXPECT_EQ(read(m + R"(, "preconditioner": "jacobi"})").preconditioner, IntegratorSpec::Preconditioner::jacobi);
   }
 }
 
@@ -519,10 +537,17 @@ const Malformed kMalformed[] = {
      "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'generalized-alpha'"},
     {"integrator_dt_with_ida", integrator("ida", R"("dt": 0.1)"), "integrator.dt: does not apply to method 'ida'"},
     {"integrator_linear_solver_name", integrator("arkode", R"("linear_solver": "lu")"),
-     R"(integrator.linear_solver: must be one of "klu", "cholmod", "full2n", got string "lu")"},
+     R"(integrator.linear_solver: must be one of "klu", "cholmod", "pcg", "full2n", got string "lu")"},
+    {"integrator_preconditioner_name", integrator("ida", R"("linear_solver": "pcg", "preconditioner": "ilu")"),
+     R"(integrator.preconditioner: must be one of "auto", "amg", "ic", "jacobi", got string "ilu")"},
+    {"integrator_preconditioner_with_klu", integrator("implicit-euler", R"("preconditioner": "ic")"),
+     "integrator.preconditioner: applies to linear_solver 'pcg' only, not 'klu'"},
+    {"integrator_preconditioner_with_cholmod",
+     integrator("static", R"("linear_solver": "cholmod", "preconditioner": "amg")"),
+     "integrator.preconditioner: applies to linear_solver 'pcg' only, not 'cholmod'"},
     {"integrator_full2n_with_euler", integrator("implicit-euler", R"("linear_solver": "full2n")"),
      "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'implicit-euler'; "
-     "expected 'klu' or 'cholmod'"},
+     "expected 'klu', 'cholmod' or 'pcg'"},
     {"integrator_full2n_with_static", integrator("static", R"("linear_solver": "full2n")"),
      "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'static'"},
     {"integrator_rtol_with_static", integrator("static", R"("rtol": 1e-6)"),
