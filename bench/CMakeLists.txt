@@ -19,3 +19,10 @@ target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-
 add_executable(bench_newton bench_newton.cpp)
 target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_iterative: the pcg solver's preconditioner setups (AMG, incomplete
+# Cholesky, Jacobi) and solves on ~4k- and ~30k-tet P2 boxes, for the
+# effective matrices of ARKODE steps and the stiffness alone.
+add_executable(bench_iterative bench_iterative.cpp)
+target_link_libraries(bench_iterative PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_iterative PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -6,7 +6,11 @@
 # corpora in the test suite; doxygen builds the API documentation
 # (`doxygen Doxyfile`) and its warnings-free test; libopenblas0-pthread
 # replaces the reference BLAS that CHOLMOD links (its supernodal
-# factorization is several times faster with it).
+# factorization is several times faster with it); libhypre-dev brings
+# BoomerAMG, the algebraic multigrid preconditioner of the pcg solver
+# (optional: CMake's BBFEM_WITH_HYPRE is on when it is found), and Debian's
+# hypre is built with OpenMPI, whose headers and libraries come with
+# libopenmpi-dev.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
@@ -14,5 +18,6 @@ apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libeigen3-dev libsuitesparse-dev libsundials-dev libcgal-dev libgmp-dev libmpfr-dev \
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
-  libcgal-demo clang libclang-rt-14-dev doxygen libopenblas0-pthread >/dev/null
+  libcgal-demo clang libclang-rt-14-dev doxygen libopenblas0-pthread \
+  libhypre-dev libopenmpi-dev >/dev/null
 echo "bbfem: dependencies installed"

@@ -225,6 +225,7 @@ struct AmgPreconditioner::Impl {
     check(HYPRE_BoomerAMGSetCoarsenType(amg, settings.coarsen_type), "HYPRE_BoomerAMGSetCoarsenType");
     check(HYPRE_BoomerAMGSetInterpType(amg, settings.interp_type), "HYPRE_BoomerAMGSetInterpType");
     check(HYPRE_BoomerAMGSetAggNumLevels(amg, settings.agg_levels), "HYPRE_BoomerAMGSetAggNumLevels");
+    check(HYPRE_BoomerAMGSetPMaxElmts(amg, settings.p_max_elements), "HYPRE_BoomerAMGSetPMaxElmts");
     check(HYPRE_BoomerAMGSetRelaxType(amg, settings.relax_type), "HYPRE_BoomerAMGSetRelaxType");
     check(HYPRE_BoomerAMGSetRelaxOrder(amg, 0), "HYPRE_BoomerAMGSetRelaxOrder");  // lexicographic: the symmetric sweep stays symmetric
     const bool whole_nodes = properties.dof_component.empty();

@@ -23,6 +23,7 @@ struct AmgSettings {
   int agg_levels = 1;           // aggressive coarsening on the first level(s)
   int relax_type = 8;           // l1-symmetric Gauss-Seidel (a symmetric V-cycle for CG)
   int max_levels = 25;
+  int p_max_elements = 4;       // interpolation truncated to this many entries per row (0: none)
 };
 
 class AmgPreconditioner {
