@@ -20,6 +20,7 @@
 #include <bbfem/fem/degree.hpp>
 #include <bbfem/fem/dof_map.hpp>
 #include <bbfem/fem/element.hpp>
+#include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/fem/model_spec.hpp>
