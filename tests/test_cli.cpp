@@ -454,13 +454,14 @@ TEST_F(Cli, PcgRunMatchesKluWithinTheTolerance) {
     EXPECT_EQ(stats["settings"]["linear_solver"], "pcg");
     EXPECT_EQ(stats["linear_solver"]["name"].get<std::string>().rfind("pcg", 0), 0u);
     EXPECT_GT(stats["linear_solver"]["iterations"].get<long>(), 0);
-    EXPECT_EQ(stats["linear_solver"]["preconditioner"], bbfem::amg_available() ? "amg" : "ic");
+    EXPECT_EQ(stats["linear_solver"]["preconditioner"], "jacobi");  // auto, for a time integrator
     EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
   }
-  const Result jacobi = bbfem("run scene.json --out jacobi --set integrator.linear_solver=pcg"
-                              " --set integrator.preconditioner=jacobi --set time.end=0.02");
-  ASSERT_EQ(jacobi.status, 0) << jacobi.err;
-  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "jacobi/stats.json"))["linear_solver"]["preconditioner"], "jacobi");
+  const char* chosen = bbfem::amg_available() ? "amg" : "ic";
+  const Result given = bbfem(std::string("run scene.json --out given --set integrator.linear_solver=pcg") +
+                             " --set integrator.preconditioner=" + chosen + " --set time.end=0.02");
+  ASSERT_EQ(given.status, 0) << given.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "given/stats.json"))["linear_solver"]["preconditioner"], chosen);
 }
 
 TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {

@@ -93,7 +93,17 @@ StaticOptions static_options(const IntegratorSpec& spec) {
 IterativeSolveOptions iterative_options(const IntegratorSpec& spec) {
   IterativeSolveOptions o;
   switch (spec.preconditioner) {
-    case IntegratorSpec::Preconditioner::automatic: break;  // amg with hypre, else ic
+    case IntegratorSpec::Preconditioner::automatic:
+      // Measured at 30,720 P2 tets (README, "Iterative solvers"): on the
+      // mass-dominated effective matrices of the time integrators Jacobi
+      // is the cheapest per solve (32 iterations of 22 ms against AMG's 16
+      // of 250 ms and IC's 12 of 89 ms per ARKODE Newton iteration); on the
+      // static solve's stiffness AMG keeps the count at about 30 where IC
+      // and Jacobi need hundreds.
+      o.preconditioner = spec.method != IntegratorSpec::Method::static_solve ? Preconditioner::jacobi
+                         : amg_available()                                ? Preconditioner::amg
+                                                                          : Preconditioner::incomplete_cholesky;
+      break;
     case IntegratorSpec::Preconditioner::amg: o.preconditioner = Preconditioner::amg; break;
     case IntegratorSpec::Preconditioner::ic: o.preconditioner = Preconditioner::incomplete_cholesky; break;
     case IntegratorSpec::Preconditioner::jacobi: o.preconditioner = Preconditioner::jacobi; break;

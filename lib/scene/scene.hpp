@@ -79,8 +79,8 @@ struct IntegratorSpec {
   // KLU on the full 2n x 2n Jacobian (the reference); pcg: preconditioned
   // conjugate gradients (MINRES / GMRES where indefinite / unsymmetric).
   enum class LinearSolver { klu, cholmod, pcg, full2n } linear_solver = LinearSolver::klu;
-  // linear_solver pcg only: its preconditioner; auto is amg when bbfem has
-  // hypre, else ic.
+  // linear_solver pcg only: its preconditioner; auto is jacobi for the time
+  // integrators and, for static, amg when bbfem has hypre, else ic.
   enum class Preconditioner { automatic, amg, ic, jacobi } preconditioner = Preconditioner::automatic;
 };
 
