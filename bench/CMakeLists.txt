@@ -19,3 +19,11 @@ target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-
 add_executable(bench_newton bench_newton.cpp)
 target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_solvers: the phases of one Newton iteration (rotations and forces,
+# tangent and refill, factorization, solve, the rest) per linear solver on
+# corotational P2 boxes of 1k, 4k, 12k and 30k tets; scripts/bench_table.py
+# turns its JSON output into the README's table.
+add_executable(bench_solvers bench_solvers.cpp)
+target_link_libraries(bench_solvers PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_solvers PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
