@@ -14,7 +14,9 @@
 // Euler's A = M + h^2 K(u) at h = 0.01 s (BENCH_SOLVERS_DT). Per mesh:
 //   forces/tets:N            rotations and internal forces, internal_force
 //   tangent/tets:N           internal_force_and_tangent + effective_matrix
-//                            (element Hessians and the refill of A)
+//                            (element Hessians and the refill of A; the
+//                            counters kernel_ms, scatter_ms, effective_ms
+//                            split it)
 //   rest/tets:N              the rest of the iteration: the residual's
 //                            M a product and vector sums, the update, a norm
 //   analyze/S/tets:N         symbolic analysis (once per run, not per iteration)
@@ -105,6 +107,10 @@ struct Case {
   std::unique_ptr<MechanicalSystem> system;
   Eigen::VectorXd u, a, f, b;
   CscMatrix K, A;
+  // Refilled by the forces and tangent benchmarks: allocated once, as a
+  // Newton loop keeps them (a first fill of a 30k-tet matrix page-faults).
+  Eigen::VectorXd f_work;
+  CscMatrix K_work, A_work;
   std::map<std::string, std::unique_ptr<LinearSolver>> factored;
 };
 
@@ -140,6 +146,9 @@ Case& mesh_case(const MeshSize& size) {
   s.internal_force_and_tangent(next->u, next->f, next->K);
   s.effective_matrix(1.0, 0.0, kStep * kStep, next->K, next->A);
   next->b = s.external_force() - next->f;  // the residual of a = 0, the Newton right-hand side
+  next->f_work = next->f;
+  next->K_work = next->K;
+  next->A_work = next->A;
   c = std::move(next);
   current_tets = size.tets;
   return *c;
@@ -169,7 +178,7 @@ void element_rate(benchmark::State& state, const Case& c) {
 
 void forces(benchmark::State& state, MeshSize size) {
   Case& c = mesh_case(size);
-  Eigen::VectorXd f;
+  Eigen::VectorXd& f = c.f_work;
   for (auto _ : state) {
     c.system->internal_force(c.u, f);
     benchmark::DoNotOptimize(f.data());
@@ -180,13 +189,24 @@ void forces(benchmark::State& state, MeshSize size) {
 
 void tangent(benchmark::State& state, MeshSize size) {
   Case& c = mesh_case(size);
-  Eigen::VectorXd f;
-  CscMatrix K, A;
+  Eigen::VectorXd& f = c.f_work;
+  CscMatrix &K = c.K_work, &A = c.A_work;
+  const MechanicalCounters before = c.system->counters();
+  double effective = 0;
   for (auto _ : state) {
     c.system->internal_force_and_tangent(c.u, f, K);
+    const Timer t;
     c.system->effective_matrix(1.0, 0.0, kStep * kStep, K, A);
+    effective += t.seconds();
     benchmark::DoNotOptimize(A.values.data());
   }
+  // Where a call's time goes: the element kernels (rotations, forces,
+  // Hessians), their scatter into f and K, and A = M + h^2 K.
+  const MechanicalCounters& after = c.system->counters();
+  const double per = 1e3 / static_cast<double>(state.iterations());
+  state.counters["kernel_ms"] = (after.seconds_forces - before.seconds_forces) * per;
+  state.counters["scatter_ms"] = (after.seconds_assembly - before.seconds_assembly) * per;
+  state.counters["effective_ms"] = effective * per;
   mesh_counters(state, c);
   element_rate(state, c);
 }
