@@ -183,15 +183,21 @@ def newton_tables(m):
             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
         for name, v in runs:
             ms = v["ms_per_newton"]
-            other = v["elements_ms"] - v["residual_ms"] - v["tangent_ms"]
+            # The element loops' time measured in the run, split in the
+            # proportion of the standalone cost estimates.
+            est = v["residual_ms"] + v["tangent_ms"]
+            share = v["residual_ms"] / est if est > 0 else 1.0
             ratio = "%.1fx" % (full["ms_per_newton"] / ms) if full else "-"
             lines.append("| %s | %d | %d | %d | %s | %.2f ms | %.2f ms | %.2f ms | %.2f ms | %.2f ms | %.2f ms | %s |" % (
                 name, v["steps"], v["newton"], v["setups"], fmt_time(ms * v["newton"] * 1e-3), ms, v["setup_ms"],
-                v["solve_ms"], v["residual_ms"], v["tangent_ms"], v["rest_ms"] + other, ratio))
+                v["solve_ms"], v["elements_ms"] * share, v["elements_ms"] * (1 - share), v["rest_ms"], ratio))
     if lines:
-        lines += ["", "(residuals and tangents: evaluations per iteration times the cost of one measured "
-                  "alone; rest: everything else, SUNDIALS' vector work, the condensation, the 2n x 2n fill. "
-                  "Target: full2n / condensed `auto` >= 30x on ARKODE.)"]
+        lines += ["", "(residuals and tangents: the element loops' time in the run (%.2f evaluations of f and "
+                  "%.3f of K per iteration on ARKODE), split in the proportion of their costs measured alone; "
+                  "rest: everything else, SUNDIALS' vector work, the condensation's products, the 2n x 2n fill. "
+                  "Target: full2n / condensed `auto` >= 30x on ARKODE.)" % (
+                      m.get("newton/arkode/full2n", {}).get("residuals", float("nan")),
+                      m.get("newton/arkode/full2n", {}).get("tangents", float("nan")))]
     return lines
 
 
