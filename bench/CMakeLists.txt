@@ -12,10 +12,10 @@ add_executable(bench_corotation bench_corotation.cpp)
 target_link_libraries(bench_corotation PRIVATE bbfem::bbfem benchmark::benchmark)
 target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 
-# bench_newton: cost per Newton iteration of IDA and ARKODE with the
-# condensed n x n linear solver against full2n (SUNLinSol_KLU on the 2n x 2n
-# Newton matrix) on a 1,080-tet corotational P2 box, and the condensed path
-# with the CHOLMOD solver (make_cholmod_solver).
+# bench_newton: cost per Newton iteration of IDA and ARKODE, and where it
+# goes (setup, solve, element loops, the rest), with full2n (SUNLinSol_KLU
+# on the 2n x 2n Newton matrix) and the condensed n x n path with each
+# solver of its table, on a 1,080-tet corotational P2 box.
 add_executable(bench_newton bench_newton.cpp)
 target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -2,13 +2,13 @@
 // solver, on corotational P2 box meshes of about 1k, 4k, 12k and 30k tets
 // (cells of edge 0.1 m, 6 tets per cell, clamped on the x = 0 face):
 //
-//   tets    cells          DOFs (free)
+//   tets    cells          free DOFs
 //   1,080   10 x  6 x  3     5,460
 //   4,200   14 x 10 x  5    19,404
-//   11,520  16 x 12 x 10    51,480
-//   30,720  20 x 16 x 16   133,947 - 3 * 33 * 33 = 130,680
+//   11,520  16 x 12 x 10    50,400
+//   30,720  20 x 16 x 16   130,680
 //
-// (the program prints the exact figures as the counters tets and dofs). The
+// (the counters tets and dofs of every benchmark). The
 // state is a bent beam, u_z = -0.1 x^2 / L (tip deflection 10 % of the
 // length L), so every element rotates; the effective matrix is implicit
 // Euler's A = M + h^2 K(u) at h = 0.01 s (BENCH_SOLVERS_DT). Per mesh:
@@ -25,7 +25,7 @@
 //                            pivot order), or a preconditioner setup
 //   solve/S/tets:N           one solve A x = b from x = 0 (an iterative solver
 //                            to a relative residual of BENCH_SOLVERS_TOL, 1e-8)
-// for every solver S of kSolvers below. Factorization, analysis and solve
+// for every solver S of solvers() below. Factorization, analysis and solve
 // are timed call by call (manual time); run with repetitions and read the
 // medians:
 //
