@@ -34,7 +34,7 @@
 //   scripts/bench_table.py build/bin/bench_solvers     (the README table)
 //
 // KLU runs up to 4,200 tets: one KLU factorization takes minutes at 11,520
-// tets (206 s measured). BENCH_SOLVERS_KLU_MAX_TETS=11520 includes it (then
+// tets (271 s measured on 2 shared cores). BENCH_SOLVERS_KLU_MAX_TETS=11520 includes it (then
 // run it with --benchmark_repetitions=1: every repetition is one call).
 // Models, matrices and factored solvers are built once per mesh, outside
 // every timed region; a mesh's data is freed when the next mesh is built.
