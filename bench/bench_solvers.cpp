@@ -30,12 +30,13 @@
 // medians:
 //
 //   bench_solvers --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
-//   bench_solvers --benchmark_filter='tets:1080$' --benchmark_repetitions=5
-//   scripts/bench_table.py build/bin/bench_solvers     (the README table)
+//   bench_solvers --benchmark_filter='tets:1080/' --benchmark_repetitions=5
+//   scripts/bench_table.py --solvers build/bin/bench_solvers   (the README table)
 //
 // KLU runs up to 4,200 tets: one KLU factorization takes minutes at 11,520
-// tets (271 s measured on 2 shared cores). BENCH_SOLVERS_KLU_MAX_TETS=11520 includes it (then
-// run it with --benchmark_repetitions=1: every repetition is one call).
+// tets (271 s measured on 2 shared cores). BENCH_SOLVERS_KLU_MAX_TETS=11520
+// includes it (then run it with --benchmark_repetitions=1: every
+// repetition is one call, after an untimed first factorization).
 // Models, matrices and factored solvers are built once per mesh, outside
 // every timed region; a mesh's data is freed when the next mesh is built.
 #include <bbfem/fem/mechanical_system.hpp>
