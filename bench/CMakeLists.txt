@@ -12,10 +12,10 @@ add_executable(bench_corotation bench_corotation.cpp)
 target_link_libraries(bench_corotation PRIVATE bbfem::bbfem benchmark::benchmark)
 target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 
-# bench_newton: cost per Newton iteration of IDA and ARKODE with the
-# condensed n x n linear solver against full2n (SUNLinSol_KLU on the 2n x 2n
-# Newton matrix) on a 1,080-tet corotational P2 box, and the condensed path
-# with the CHOLMOD solver (make_cholmod_solver).
+# bench_newton: cost per Newton iteration of IDA and ARKODE, and where it
+# goes (setup, solve, element loops, the rest), with full2n (SUNLinSol_KLU
+# on the 2n x 2n Newton matrix) and the condensed n x n path with each
+# solver of its table, on a 1,080-tet corotational P2 box.
 add_executable(bench_newton bench_newton.cpp)
 target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
@@ -26,3 +26,11 @@ target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall
 add_executable(bench_iterative bench_iterative.cpp)
 target_link_libraries(bench_iterative PRIVATE bbfem::bbfem benchmark::benchmark)
 target_compile_options(bench_iterative PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_solvers: the phases of one Newton iteration (rotations and forces,
+# tangent and refill, factorization, solve, the rest) per linear solver on
+# corotational P2 boxes of 1k, 4k, 12k and 30k tets; scripts/bench_table.py
+# turns its JSON output into the README's table.
+add_executable(bench_solvers bench_solvers.cpp)
+target_link_libraries(bench_solvers PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_solvers PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
