@@ -94,6 +94,11 @@ const std::vector<SolverEntry>& solvers() {
       {"full2n", nullptr},
       {"klu", [](const DirectSolveOptions& o) { return make_klu_solver(ordering(), o); }},
       {"cholmod", [](const DirectSolveOptions& o) { return make_cholmod_solver(o); }},
+      {"pcg-jacobi", [](const DirectSolveOptions&) {
+         IterativeSolveOptions o;
+         o.preconditioner = Preconditioner::jacobi;
+         return make_pcg_solver(o);
+       }},
   };
   return list;
 }

@@ -39,6 +39,7 @@
 // repetition is one call, after an untimed first factorization).
 // Models, matrices and factored solvers are built once per mesh, outside
 // every timed region; a mesh's data is freed when the next mesh is built.
+#include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
@@ -64,7 +65,8 @@ namespace {
 using namespace bbfem;
 
 /// The solvers compared, one line each: the name used in the benchmark
-/// names, how to make one, and the largest mesh (tets) it runs on (0: all).
+/// names, how to make one, and the largest mesh (tets) it runs on (0: all;
+/// -1: none, not in this build).
 struct SolverEntry {
   const char* name;
   std::function<std::unique_ptr<LinearSolver>()> make;
@@ -76,10 +78,19 @@ int klu_max_tets() {
   return s ? std::atoi(s) : 4200;
 }
 
+std::unique_ptr<LinearSolver> pcg(Preconditioner p) {
+  IterativeSolveOptions o;
+  o.preconditioner = p;
+  return make_pcg_solver(o);
+}
+
 const std::vector<SolverEntry>& solvers() {
   static const std::vector<SolverEntry> list = {
       {"klu", [] { return make_klu_solver(); }, klu_max_tets()},
       {"cholmod", [] { return make_cholmod_solver(); }, 0},
+      {"pcg-jacobi", [] { return pcg(Preconditioner::jacobi); }, 0},
+      {"pcg-ic", [] { return pcg(Preconditioner::incomplete_cholesky); }, 0},
+      {"pcg-amg", [] { return pcg(Preconditioner::amg); }, amg_available() ? 0 : -1},
   };
   return list;
 }
@@ -159,7 +170,7 @@ LinearSolver& factored_solver(Case& c, const SolverEntry& entry) {
   auto& slot = c.factored[entry.name];
   if (!slot) {
     slot = entry.make();
-    slot->analyze(c.A, MatrixProperties{c.system->symmetric_tangent(), {}});
+    slot->analyze(c.A, matrix_properties(c.system->model(), c.system->symmetric_tangent()));
     slot->factor(c.A);
   }
   return *slot;
@@ -239,7 +250,7 @@ void solver_counters(benchmark::State& state, const Case& c, const LinearSolver&
 void analyze(benchmark::State& state, MeshSize size, const SolverEntry* entry) {
   Case& c = mesh_case(size);
   std::unique_ptr<LinearSolver> s = entry->make();
-  const MatrixProperties properties{c.system->symmetric_tangent(), {}};
+  const MatrixProperties properties = matrix_properties(c.system->model(), c.system->symmetric_tangent());
   for (auto _ : state) {
     const Timer t;
     s->analyze(c.A, properties);
@@ -248,9 +259,25 @@ void analyze(benchmark::State& state, MeshSize size, const SolverEntry* entry) {
   solver_counters(state, c, factored_solver(c, *entry));
 }
 
+/// A direct solver's numeric factorization; an iterative solver's
+/// preconditioner setup, timed on a fresh solver per call (its factor()
+/// otherwise keeps the preconditioner and only copies the values).
 void factor(benchmark::State& state, MeshSize size, const SolverEntry* entry) {
   Case& c = mesh_case(size);
   LinearSolver& s = factored_solver(c, *entry);
+  if (s.is_iterative()) {
+    const MatrixProperties properties = matrix_properties(c.system->model(), c.system->symmetric_tangent());
+    for (auto _ : state) {
+      std::unique_ptr<LinearSolver> fresh = entry->make();
+      fresh->analyze(c.A, properties);
+      const Timer t;
+      fresh->factor(c.A);
+      state.SetIterationTime(t.seconds());
+    }
+    state.counters["fresh_share"] = 1;
+    solver_counters(state, c, s);
+    return;
+  }
   const LinearSolverStats before = s.stats();
   for (auto _ : state) {
     const Timer t;
@@ -287,7 +314,7 @@ void register_all() {
     benchmark::RegisterBenchmark(("tangent" + tag).c_str(), tangent, size)->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark(("rest" + tag).c_str(), rest, size)->Unit(benchmark::kMillisecond)->UseRealTime();
     for (const SolverEntry& entry : solvers()) {
-      if (entry.max_tets > 0 && size.tets > entry.max_tets) continue;
+      if (entry.max_tets < 0 || (entry.max_tets > 0 && size.tets > entry.max_tets)) continue;
       const std::string mid = std::string("/") + entry.name + tag;
       benchmark::RegisterBenchmark(("analyze" + mid).c_str(), analyze, size, &entry)
           ->Unit(benchmark::kMillisecond)->UseManualTime();
