@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(BBFEM_WITH_CGAL "Build surface meshing with CGAL Mesh_3 (slow to compile)" ON)
+option(BBFEM_WITH_OPENMP "Run the element loops in parallel with OpenMP (OMP_NUM_THREADS threads)" ON)
 option(BUILD_SHARED_LIBS "Build shared, versioned libraries (SOVERSION 0) instead of static ones" OFF)
 
 set(BBFEM_TOP_LEVEL OFF)
@@ -28,6 +29,12 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(KLU REQUIRED)
 find_package(CHOLMOD REQUIRED)
+if(BBFEM_WITH_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+  if(NOT OpenMP_CXX_FOUND)
+    message(WARNING "OpenMP not found: the element loops run serially")
+  endif()
+endif()
 
 # Headers are included as <bbfem/<topic>/x.hpp> in the tree as after install:
 # a link farm in the build tree maps bbfem/<topic> onto the source folders.

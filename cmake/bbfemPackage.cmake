@@ -31,7 +31,7 @@ set(BBFEM_scene_EXPORT Scene)
 
 # The packages a component's exported targets name, read from their link
 # interfaces. A static library carries its private dependencies as
-# link-only ones (KLU and CHOLMOD for the core, SUNDIALS for the integrators, CGAL for
+# link-only ones (KLU, CHOLMOD and OpenMP for the core, SUNDIALS for the integrators, CGAL for
 # meshing built with it), so those must be found by a consumer too; a shared
 # one does not. Header-only dependencies linked as
 # $<BUILD_INTERFACE:...> (nlohmann_json in the scene) are not exported. A
@@ -50,7 +50,7 @@ function(bbfem_exported_dependencies out)
       string(REPLACE "::" "" package ${namespace})
       if(package STREQUAL "bbfem")
         continue()
-      elseif(NOT package MATCHES "^(Eigen3|KLU|CHOLMOD|SUNDIALS|CGAL|nlohmann_json)$")
+      elseif(NOT package MATCHES "^(Eigen3|KLU|CHOLMOD|OpenMP|SUNDIALS|CGAL|nlohmann_json)$")
         message(FATAL_ERROR "${target} exports a dependency on ${package}:: targets: add "
           "${package} to bbfem_exported_dependencies and to cmake/bbfemConfig.cmake.in")
       endif()

@@ -16,6 +16,13 @@ target_include_directories(bbfem PUBLIC
 target_link_libraries(bbfem PUBLIC bbfem::materials Eigen3::Eigen PRIVATE KLU::KLU CHOLMOD::CHOLMOD)
 target_compile_options(bbfem PRIVATE ${BBFEM_WARNINGS})
 set_target_properties(bbfem PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# OpenMP for the element loops (lib/util/parallel.hpp). Eigen's own OpenMP
+# (parallel dense products) stays off, as in every target built without
+# OpenMP: the same Eigen code everywhere, and no nested parallelism.
+if(BBFEM_WITH_OPENMP AND OpenMP_CXX_FOUND)
+  target_link_libraries(bbfem PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(bbfem PRIVATE EIGEN_DONT_PARALLELIZE)
+endif()
 foreach(topic bb mesh fem linalg io util)
   add_subdirectory(${topic})
 endforeach()

@@ -2,9 +2,14 @@
 
 #include <bbfem/fem/degree.hpp>
 #include <bbfem/util/error.hpp>
+#include <bbfem/util/parallel.hpp>
 #include <bbfem/util/timer.hpp>
 
 #include <Eigen/Geometry>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <array>
 
@@ -69,6 +74,18 @@ void take_pattern(const CscMatrix& pattern, const std::vector<double>* values, C
 /// Tangents that clamp the symmetric Hessian, which only the consistent force has.
 bool needs_consistent(CorotationTangent t) {
   return t == CorotationTangent::projected || t == CorotationTangent::semidefinite;
+}
+
+/// sum_e term(e): the terms in parallel, added in element order (the
+/// serial loop's sum, with any thread count).
+template <typename Term>
+double sum_over_elements(int ne, const Term& term) {
+  std::vector<double> terms(ne);
+#pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
+  for (int e = 0; e < ne; ++e) terms[e] = term(e);
+  double sum = 0;
+  for (double t : terms) sum += t;
+  return sum;
 }
 
 /// Positions X + u of element e's nodes; u holds all DOFs.
@@ -146,8 +163,13 @@ void MechanicalSystem::damping_force(const Eigen::VectorXd& u, const Eigen::Vect
   out.setZero(size());
   if (!has_damping()) return;
   if (!damping_rotates()) {
-    for (int c = 0; c < M_.n; ++c)
-      for (int k = M_.col_start[c]; k < M_.col_start[c + 1]; ++k) out[M_.row_index[k]] += damping_values_[k] * v[c];
+    // D is symmetric: entry c of D v gathered from column c, in parallel.
+#pragma omp parallel for schedule(static) if (M_.nonzeros() >= kMinParallelNonzeros)
+    for (int c = 0; c < M_.n; ++c) {
+      double sum = 0;
+      for (int k = M_.col_start[c]; k < M_.col_start[c + 1]; ++k) sum += damping_values_[k] * v[M_.row_index[k]];
+      out[c] = sum;
+    }
     return;
   }
   if (options_.damping_mass != 0) M_.multiply_add(options_.damping_mass, v, out);
@@ -165,33 +187,47 @@ template <int P>
 void MechanicalSystem::evaluate_damping(const Eigen::VectorXd& u, const Eigen::VectorXd* v, Eigen::VectorXd* out,
                                         std::vector<double>* D) {
   constexpr int N = kN<P>;
+  const Model& m = *model_;
   const auto& rest = rest_->elements<P>();
   const Material<N>& material = rest_->material<P>();
-  const Eigen::VectorXd u_full = expand_from_free(*model_, u);
-  const Eigen::VectorXd v_full = v ? expand_from_free(*model_, *v) : Eigen::VectorXd();
-  const double beta = options_.damping_stiffness;
-  CscMatrix Dm;
-  if (D) {
-    take_pattern(model_->pattern, nullptr, Dm);
-    for (std::size_t k = 0; k < M_.values.size(); ++k) Dm.values[k] = options_.damping_mass * M_.values[k];
-  }
   Timer timer;
-  NodeMatrix<N> Kd;
-  NodeVector<N> ve, fe;
-  for (int e = 0; e < model_->mesh.num_tets(); ++e) {
-    const NodeVector<N> x = element_positions<N>(*model_, e, rest[e].X, u_full);
+  const Eigen::VectorXd u_full = expand_from_free(m, u);
+  const Eigen::VectorXd v_full = v ? expand_from_free(m, *v) : Eigen::VectorXd();
+  const double beta = options_.damping_stiffness, alpha = options_.damping_mass;
+  CscMatrix Dm;
+  if (D) take_pattern(m.pattern, nullptr, Dm);
+  if (out) element_vectors_.resize(static_cast<std::size_t>(m.mesh.num_tets()) * 3 * N);
+  const auto element = [&](int e, NodeMatrix<N>& Kd, NodeVector<N>& ve) {
+    const NodeVector<N> x = element_positions<N>(m, e, rest[e].X, u_full);
     material.damping_stiffness(rest[e], x, Kd);
-    const int* nodes = model_->space.nodes(e);
     if (out) {
+      const int* nodes = m.space.nodes(e);
       for (int i = 0; i < N; ++i) ve.template segment<3>(3 * i) = v_full.segment<3>(3 * nodes[i]);
-      fe.noalias() = beta * (Kd * ve);
-      for (int i = 0; i < N; ++i)
-        for (int a = 0; a < 3; ++a) {
-          const int dof = model_->dofs(nodes[i], a);
-          if (dof >= 0) (*out)[dof] += fe[3 * i + a];
-        }
+      Eigen::Map<NodeVector<N>>(element_vectors_.data() + static_cast<std::size_t>(e) * 3 * N).noalias() =
+          beta * (Kd * ve);
     }
-    if (D) scatter_add(model_->space, model_->dofs, model_->scatter, e, Kd, beta, Dm);
+    if (D) scatter_add(m.space, m.dofs, m.scatter, e, Kd, beta, Dm);
+  };
+  const ElementColouring& colours = m.colouring;
+  const int ne = m.mesh.num_tets(), nnz = static_cast<int>(M_.values.size());
+#pragma omp parallel if (ne >= kMinParallelElements)
+  {
+    NodeMatrix<N> Kd;
+    NodeVector<N> ve;
+    if (D) {
+#pragma omp for schedule(static)
+      for (int k = 0; k < nnz; ++k) Dm.values[k] = alpha * M_.values[k];
+      // Colour by colour into the matrix (see parallel_assembly.hpp).
+      for (int c = 0; c < colours.num_colours(); ++c) {
+#pragma omp for schedule(dynamic, 1)
+        for (int b = colours.colour_start[c]; b < colours.colour_start[c + 1]; ++b)
+          for (int q = colours.block_start[b]; q < colours.block_start[b + 1]; ++q) element(colours.elements[q], Kd, ve);
+      }
+    } else {
+#pragma omp for schedule(static)
+      for (int e = 0; e < ne; ++e) element(e, Kd, ve);
+    }
+    if (out) gather_add(m.incidence, m.dofs, element_vectors_, *out);
   }
   if (D) D->swap(Dm.values);
   counters_.seconds_forces += timer.seconds();
@@ -201,6 +237,7 @@ template <int P>
 void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K,
                                 CorotationTangent tangent) {
   constexpr int N = kN<P>;
+  const Model& m = *model_;
   const auto& rest = rest_->elements<P>();
   const Material<N>* chosen = &rest_->material<P>();
   if (K && tangent != options_.tangent) {
@@ -213,32 +250,68 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
     chosen = other.get();
   }
   const Material<N>& material = *chosen;
-  const Eigen::VectorXd u_full = expand_from_free(*model_, u);
+  Timer phase;
+  const Eigen::VectorXd u_full = expand_from_free(m, u);
   f.setZero(size());
-  if (K) take_pattern(model_->pattern, nullptr, *K);
-  NodeVector<N> fe;
-  NodeMatrix<N> Ke;
-  int svd = 0, inverted = 0, singular = 0;
-  double t_kernel = 0, t_scatter = 0;
-  for (int e = 0; e < model_->mesh.num_tets(); ++e) {
-    Timer timer;
-    const NodeVector<N> x = element_positions<N>(*model_, e, rest[e].X, u_full);
-    const MaterialEvaluation ev = material.force(rest[e], x, fe, K ? &Ke : nullptr);
-    t_kernel += timer.seconds();
-    timer.reset();
-    svd += ev.used_svd;
-    inverted += ev.det_F <= 0;
-    singular += ev.rotation_singular;
-    const int* nodes = model_->space.nodes(e);
-    for (int i = 0; i < N; ++i)
-      for (int a = 0; a < 3; ++a) {
-        const int dof = model_->dofs(nodes[i], a);
-        if (dof >= 0) f[dof] += fe[3 * i + a];
+  if (K && (K->n != m.pattern.n || K->row_index.size() != m.pattern.row_index.size())) *K = m.pattern;
+  const int ne = m.mesh.num_tets();
+  element_vectors_.resize(static_cast<std::size_t>(ne) * 3 * N);
+  double* fe_all = element_vectors_.data();
+  int svd = 0, inverted = 0, singular = 0, threads = 1;
+  // Thread-summed element-kernel and scatter times, to split the element
+  // loop's wall time between seconds_forces and seconds_assembly.
+  double t_kernel = 0, t_scatter = 0, seconds_elements = 0;
+#pragma omp parallel if (ne >= kMinParallelElements) reduction(+ : svd, inverted, singular, t_kernel, t_scatter)
+  {
+    // Defined inside the region: it counts into this thread's copies.
+    const auto element = [&](int e, NodeVector<N>& fe, NodeMatrix<N>* Ke) {
+      const NodeVector<N> x = element_positions<N>(m, e, rest[e].X, u_full);
+      const MaterialEvaluation ev = material.force(rest[e], x, fe, Ke);
+      Eigen::Map<NodeVector<N>>(fe_all + static_cast<std::size_t>(e) * 3 * N) = fe;
+      svd += ev.used_svd;
+      inverted += ev.det_F <= 0;
+      singular += ev.rotation_singular;
+    };
+#ifdef _OPENMP
+#pragma omp master
+    threads = omp_get_num_threads();
+#endif
+    NodeVector<N> fe;
+    if (!K) {
+      // Forces alone: each element writes its own slice of the buffer, so
+      // plain element order in contiguous chunks, no colours.
+#pragma omp for schedule(static)
+      for (int e = 0; e < ne; ++e) element(e, fe, nullptr);
+    } else {
+      NodeMatrix<N> Ke;
+      const int nnz = K->nonzeros();
+#pragma omp for schedule(static)
+      for (int k = 0; k < nnz; ++k) K->values[k] = 0;
+      const ElementColouring& colours = m.colouring;
+      for (int c = 0; c < colours.num_colours(); ++c) {
+#pragma omp for schedule(dynamic, 1)
+        for (int b = colours.colour_start[c]; b < colours.colour_start[c + 1]; ++b)
+          for (int q = colours.block_start[b]; q < colours.block_start[b + 1]; ++q) {
+            const int e = colours.elements[q];
+            Timer timer;
+            element(e, fe, &Ke);
+            t_kernel += timer.seconds();
+            timer.reset();
+            scatter_add(m.space, m.dofs, m.scatter, e, Ke, 1.0, *K);
+            t_scatter += timer.seconds();
+          }
       }
-    if (K) scatter_add(model_->space, model_->dofs, model_->scatter, e, Ke, 1.0, *K);
-    t_scatter += timer.seconds();
+    }
+    // The omp for above ended with a barrier: every element vector is in.
+#pragma omp master
+    seconds_elements = phase.seconds();
+    gather_add(m.incidence, m.dofs, element_vectors_, f);
   }
   if (!f.allFinite()) throw StateError("internal force is not finite");
+  // Wall times: the element loop's split by the threads' shares of kernel
+  // and scatter time (all kernel without a tangent), then the gather.
+  const double seconds_total = phase.seconds();
+  const double kernel_share = K && t_kernel + t_scatter > 0 ? t_kernel / (t_kernel + t_scatter) : 1.0;
   ++counters_.force_evaluations;
   if (K) ++counters_.tangent_evaluations;
   if (material.rotates()) ++counters_.rotation_updates;
@@ -246,14 +319,15 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
   counters_.singular_rotations += singular;
   counters_.last_svd_fallbacks = svd;
   counters_.last_inverted = inverted;
-  counters_.seconds_forces += t_kernel;
-  counters_.seconds_assembly += t_scatter;
+  counters_.last_threads = threads;
+  counters_.seconds_forces += kernel_share * seconds_elements;
+  counters_.seconds_assembly += seconds_total - kernel_share * seconds_elements;
 }
 
 void MechanicalSystem::internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f) {
   if (is_linear()) {
     Timer timer;
-    K_rest_.multiply(u, f);
+    K_rest_.multiply_transposed(u, f);  // K is symmetric: the same sums as K u, gathered in parallel
     ++counters_.force_evaluations;
     counters_.seconds_assembly += timer.seconds();
     return;
@@ -289,10 +363,15 @@ CorotationTangent MechanicalSystem::semidefinite_tangent() const {
 
 double MechanicalSystem::internal_force_scale(const Eigen::VectorXd& u) const {
   if (is_linear()) {
-    Eigen::VectorXd s = Eigen::VectorXd::Zero(size());
-    for (int c = 0; c < K_rest_.n; ++c)
-      for (int k = K_rest_.col_start[c]; k < K_rest_.col_start[c + 1]; ++k)
-        s[K_rest_.row_index[k]] += std::abs(K_rest_.values[k] * u[c]);
+    // || |K| |u| ||, K symmetric: column c of |K| |u| gathered from column c.
+    Eigen::VectorXd s(size());
+    const CscMatrix& K = K_rest_;
+#pragma omp parallel for schedule(static) if (K.nonzeros() >= kMinParallelNonzeros)
+    for (int c = 0; c < K.n; ++c) {
+      double sum = 0;
+      for (int k = K.col_start[c]; k < K.col_start[c + 1]; ++k) sum += std::abs(K.values[k] * u[K.row_index[k]]);
+      s[c] = sum;
+    }
     return s.norm();
   }
   const Eigen::VectorXd u_full = expand_from_free(*model_, u);
@@ -300,19 +379,20 @@ double MechanicalSystem::internal_force_scale(const Eigen::VectorXd& u) const {
     constexpr int p = decltype(P)::value;
     constexpr int N = kN<p>;
     const auto& rest = rest_->elements<p>();
-    double sum = 0;
-    for (int e = 0; e < model_->mesh.num_tets(); ++e) {
+    const auto term = [&](int e) {
       const double m = rest_->k0_norm[e] * element_positions<N>(*model_, e, rest[e].X, u_full).norm();
-      sum += m * m;
-    }
-    return std::sqrt(sum);
+      return m * m;
+    };
+    return std::sqrt(sum_over_elements(model_->mesh.num_tets(), term));
   });
 }
 
 void MechanicalSystem::effective_matrix(double aM, double aD, double aK, const CscMatrix& K, CscMatrix& A) const {
   if (A.n != M_.n || A.row_index.size() != M_.row_index.size()) A = model_->pattern;
   const bool damped = has_damping() && aD != 0;
-  for (std::size_t k = 0; k < A.values.size(); ++k)
+  const int nnz = A.nonzeros();
+#pragma omp parallel for schedule(static) if (nnz >= kMinParallelNonzeros)
+  for (int k = 0; k < nnz; ++k)
     A.values[k] = aM * M_.values[k] + aK * K.values[k] + (damped ? aD * damping_values_[k] : 0.0);
 }
 
@@ -336,31 +416,40 @@ double MechanicalSystem::kinetic_energy(const Eigen::VectorXd& v) const {
 
 MechanicalSystem::Momentum MechanicalSystem::momentum(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const {
   const Eigen::VectorXd u_full = expand_from_free(*model_, u), v_full = expand_from_free(*model_, v);
-  Momentum m;
+  const int ne = model_->mesh.num_tets();
+  // Per-element momenta in parallel, summed in element order.
+  std::vector<Momentum> parts(ne);
   with_degree(model_->degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
     constexpr int N = kN<p>;
-    for (int e = 0; e < model_->mesh.num_tets(); ++e) {
+#pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
+    for (int e = 0; e < ne; ++e) {
       const ElementData& d = model_->elements[e];
       const ScalarElementMatrix<p> Me = mass_matrix<p>(d.geometry, d.density);
       const int* nodes = model_->space.nodes(e);
+      Momentum& me = parts[e];
       for (int j = 0; j < N; ++j) {
         const Eigen::Vector3d vj = v_full.segment<3>(3 * nodes[j]);
         Eigen::Vector3d Mx = Eigen::Vector3d::Zero();  // sum_i M_ij x_i
         for (int i = 0; i < N; ++i)
           Mx += Me(i, j) * (model_->space.rest_positions[nodes[i]] + u_full.segment<3>(3 * nodes[i]));
-        m.linear += Me.col(j).sum() * vj;
-        m.angular += Mx.cross(vj);
+        me.linear += Me.col(j).sum() * vj;
+        me.angular += Mx.cross(vj);
       }
     }
   });
+  Momentum m;
+  for (const Momentum& me : parts) {
+    m.linear += me.linear;
+    m.angular += me.angular;
+  }
   return m;
 }
 
 double MechanicalSystem::elastic_energy(const Eigen::VectorXd& u) const {
   if (is_linear()) {
     Eigen::VectorXd Ku;
-    K_rest_.multiply(u, Ku);
+    K_rest_.multiply_transposed(u, Ku);  // K symmetric
     return 0.5 * u.dot(Ku);
   }
   const Eigen::VectorXd u_full = expand_from_free(*model_, u);
@@ -368,18 +457,19 @@ double MechanicalSystem::elastic_energy(const Eigen::VectorXd& u) const {
     constexpr int p = decltype(P)::value;
     constexpr int N = kN<p>;
     const auto& rest = rest_->elements<p>();
-    double energy = 0;
-    for (int e = 0; e < model_->mesh.num_tets(); ++e)
-      energy += rest_->material<p>().energy(rest[e], element_positions<N>(*model_, e, rest[e].X, u_full));
-    return energy;
+    const auto& material = rest_->material<p>();
+    return sum_over_elements(model_->mesh.num_tets(), [&](int e) {
+      return material.energy(rest[e], element_positions<N>(*model_, e, rest[e].X, u_full));
+    });
   });
 }
 
 std::vector<double> MechanicalSystem::det_F(const Eigen::VectorXd& u) const {
   const Eigen::VectorXd u_full = expand_from_free(*model_, u);
-  std::vector<double> out(model_->mesh.num_tets());
-  for (int e = 0; e < model_->mesh.num_tets(); ++e)
-    out[e] = corner_deformation_gradient(*model_, e, u_full).determinant();
+  const int ne = model_->mesh.num_tets();
+  std::vector<double> out(ne);
+#pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
+  for (int e = 0; e < ne; ++e) out[e] = corner_deformation_gradient(*model_, e, u_full).determinant();
   return out;
 }
 

@@ -36,6 +36,7 @@ struct MechanicalCounters {
   long singular_rotations = 0;   // element evaluations where R was not differentiable
   int last_svd_fallbacks = 0;    // in the latest evaluation
   int last_inverted = 0;         // elements with det F <= 0 in the latest evaluation
+  int last_threads = 0;          // threads that ran the latest element loop
   double seconds_forces = 0;     // element forces, tangents and rotations
   double seconds_assembly = 0;   // scattering into the global vector / matrix
 };
@@ -148,6 +149,7 @@ class MechanicalSystem {
   std::vector<double> damping_values_;  // D in the pattern (at the latest tangent when it rotates), or empty
   struct Rest;      // per-element rest data for the element-wise materials
   std::unique_ptr<Rest> rest_;
+  std::vector<double> element_vectors_;  // scratch: 3N entries per element, gathered into global vectors
   MechanicalCounters counters_;
 };
 

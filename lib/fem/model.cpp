@@ -101,6 +101,8 @@ Model make_model(TetMesh mesh, int degree, const MaterialSpec& material,
   }
   m.dofs = make_dof_map(nn, clamped);
   build_pattern(m.space, m.dofs, m.pattern, m.scatter);
+  m.colouring = colour_elements(m.space);
+  m.incidence = node_incidence(m.space);
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <bbfem/fem/dof_map.hpp>
 #include <bbfem/fem/element.hpp>
 #include <bbfem/fem/model_spec.hpp>
+#include <bbfem/fem/parallel_assembly.hpp>
 #include <bbfem/linalg/sparse_matrix.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
 
@@ -28,6 +29,10 @@ struct Model {
   DofMap dofs;
   CscMatrix pattern;  // values zero; copy it to get a matrix to fill
   ScatterMap scatter;
+  /// For the parallel element loops (parallel_assembly.hpp): elements in
+  /// colours that share no control point, and each control point's elements.
+  ElementColouring colouring;
+  NodeIncidence incidence;
   /// The material the model was built with (parameters per element are in
   /// `elements`); the mechanical system takes its constitutive model from it.
   MaterialSpec material;

@@ -1,5 +1,7 @@
 #include <bbfem/linalg/sparse_matrix.hpp>
 
+#include <bbfem/util/parallel.hpp>
+
 #include <algorithm>
 #include <numeric>
 
@@ -19,6 +21,9 @@ void CscMatrix::multiply_add(double s, const Eigen::VectorXd& x, Eigen::VectorXd
 
 void CscMatrix::multiply_transposed(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   y.resize(n);
+  // One independent dot product per entry of y: parallel, and the same sums
+  // with any thread count.
+#pragma omp parallel for schedule(static) if (nonzeros() >= kMinParallelNonzeros)
   for (int c = 0; c < n; ++c) {
     double sum = 0;
     for (int k = col_start[c]; k < col_start[c + 1]; ++k) sum += values[k] * x[row_index[k]];

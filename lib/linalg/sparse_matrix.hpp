@@ -27,7 +27,9 @@ struct CscMatrix {
   /// y += s A x.
   void multiply_add(double s, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   /// y = A^T x, which is A x for a symmetric A: one dot product per column
-  /// (a gather), faster than multiply's scatter into y.
+  /// (a gather), faster than multiply's scatter into y, and run in parallel
+  /// (OpenMP) with results independent of the thread count. For a bitwise
+  /// symmetric A it adds the same products in the same order as multiply.
   void multiply_transposed(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   /// Entry (r, c) by binary search: for tests and diagnostics only.
   double coeff(int r, int c) const;

@@ -1,1 +1,2 @@
-# header-only: timer.hpp
+# timer.hpp is header-only.
+target_sources(bbfem PRIVATE parallel.cpp)
