@@ -19,3 +19,10 @@ target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-
 add_executable(bench_newton bench_newton.cpp)
 target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_elements: the element loops alone (internal_force,
+# internal_force_and_tangent) on corotational P2 boxes of ~4k and ~30k tets
+# with 1 and 2 threads, element evaluations per second and the speed-up.
+add_executable(bench_elements bench_elements.cpp)
+target_link_libraries(bench_elements PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_elements PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -1,6 +1,7 @@
 // Scene-level tests: the bbfem program run on scene files, its output folder
 // and its errors.
 #include "test_support.hpp"
+#include <bbfem/util/parallel.hpp>
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -98,6 +99,22 @@ TEST_F(Cli, TipLoadSceneReproducesTimoshenko) {
     EXPECT_TRUE(stats["counters"].contains(k)) << k;
   EXPECT_TRUE(fs::exists(dir_ / "out/energy.csv"));
   EXPECT_FALSE(fs::exists(dir_ / "out/series.pvd"));  // not asked for
+}
+
+TEST_F(Cli, StatsReportTheThreadCountFromOmpNumThreads) {
+  // The child process inherits OMP_NUM_THREADS from this one.
+  const char* saved = std::getenv("OMP_NUM_THREADS");
+  const std::string restore = saved ? saved : "";
+  for (int threads : {1, 2}) {
+    setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+    const std::string out = "out" + std::to_string(threads);
+    const Result r = bbfem("run '" + kScenes + "cantilever_tip_load.json' --out " + out);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto stats = nlohmann::json::parse(slurp(dir_ / out / "stats.json"));
+    EXPECT_EQ(stats["threads"], bbfem::openmp_enabled() ? threads : 1);
+  }
+  if (saved) setenv("OMP_NUM_THREADS", restore.c_str(), 1);
+  else unsetenv("OMP_NUM_THREADS");
 }
 
 TEST_F(Cli, DemoWritesFramesAndCollection) {

@@ -143,6 +143,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   settings["inversion_threshold"] = scene.material.inversion_threshold;
   nlohmann::json stats = {
       {"method", stepper->method()},
+      {"threads", max_threads()},
       {"settings", settings},
       {"mesh", mesh_stats(model)},
       {"counters", counters},

@@ -128,6 +128,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   }
   nlohmann::json stats = {
       {"method", "static"},
+      {"threads", max_threads()},
       {"settings", settings},
       {"mesh", mesh_stats(model)},
       {"counters", counters},

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/util/parallel.hpp>
 #include "scene_setup.hpp"
 
 #include <nlohmann/json.hpp>

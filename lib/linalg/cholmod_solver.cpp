@@ -25,22 +25,23 @@
 //   (and in factorizations); the next factor() tries Cholesky again.
 //
 // BLAS threads: the supernodal factorization calls BLAS-3 (dsyrk, dgemm,
-// dpotrf, dtrsm) on the supernodes; with Debian's libopenblas0-pthread
-// active (the README's setup and CI install it) OpenBLAS uses every core
-// there, which is right while the element loops are serial. The solves are
+// dpotrf, dtrsm) on the supernodes; with Debian's OpenBLAS active (the
+// README's setup and CI install it) OpenBLAS uses every core there, which
+// is right: the element loops do not run meanwhile. The solves are
 // BLAS-2 (dtrsv, dgemv per supernode), bound by reading L once forwards and
 // once backwards: threads only add synchronisation, and measured on the
 // 960-tet cantilever (2 cores, another build running) a solve took 4.7 ms
 // with 2 OpenBLAS threads against 1.1 ms with 1. So each solve runs with
 // OpenBLAS capped at one thread (found at run time with dlsym; nothing to do
 // with the reference BLAS) and the previous count restored after it.
-// Issue 11's OpenMP element loops will run in other phases than the
-// factorization, but a pthreads OpenBLAS keeps its own pool (spinning for a
-// while after each call) next to OpenMP's: when they land, either select
-// the OpenMP build of OpenBLAS (libopenblas0-openmp, which shares
-// OMP_NUM_THREADS and its pool) or cap OpenBLAS at the same count
-// (OPENBLAS_NUM_THREADS / openblas_set_num_threads), so that the two pools
-// never oversubscribe the cores.
+// The element loops run on OpenMP threads (lib/util/parallel.hpp), in
+// other phases than the factorization. The README's setup selects the
+// OpenMP build of OpenBLAS (libopenblas0-openmp), which runs on the same
+// libgomp pool and follows OpenMP's thread count at every call
+// (omp_get_max_threads, so OMP_NUM_THREADS governs both, and no second pool
+// spins beside the first); its openblas_set_num_threads also sets OpenMP's
+// count. So SerialBlas caps both and restores OpenMP's count last: a
+// caller's setting (set_max_threads) survives a solve with either build.
 //
 // Tested in tests/test_linear_solver.cpp against KLU and a dense solve, on
 // refactorization with new values, on the indefinite fallback and its
@@ -48,6 +49,7 @@
 #include <bbfem/linalg/details/checked_solve.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/util/error.hpp>
+#include <bbfem/util/parallel.hpp>
 #include <bbfem/util/timer.hpp>
 
 #include <cholmod.h>
@@ -62,14 +64,17 @@ namespace bbfem {
 namespace {
 
 /// OpenBLAS capped at one thread while it lives, when OpenBLAS is the BLAS
-/// in use (no-op otherwise).
+/// in use, and OpenMP's thread count too (which the OpenMP build of
+/// OpenBLAS follows); both restored after.
 class SerialBlas {
  public:
-  SerialBlas() {
+  SerialBlas() : omp_threads_(max_threads()) {
     if (set_ && get_ && (threads_ = get_()) > 1) set_(1);
+    if (omp_threads_ > 1) set_max_threads(1);
   }
   ~SerialBlas() {
     if (threads_ > 1) set_(threads_);
+    set_max_threads(omp_threads_);  // after set_, which may have changed it
   }
   SerialBlas(const SerialBlas&) = delete;
   SerialBlas& operator=(const SerialBlas&) = delete;
@@ -80,6 +85,7 @@ class SerialBlas {
   static inline const Set set_ = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   static inline const Get get_ = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
   int threads_ = 0;
+  int omp_threads_ = 1;
 };
 
 class CholmodSolver final : public LinearSolver {
