@@ -226,5 +226,29 @@ TEST(ThreadCountIndependence, RestMatricesAreBitwiseSymmetric) {
   }
 }
 
+/// M and K are assembled with the element matrices computed in parallel
+/// and scattered in element order: the bits of a plain serial loop.
+TEST(ThreadCountIndependence, RestMatricesAreThoseOfASerialLoop) {
+  if (!openmp_enabled()) GTEST_SKIP() << "built without OpenMP";
+  const Model model = make_model(shuffled_box(Vec3(2, 1, 1), {8, 4, 4}, 19), 2, MaterialSpec{}, {});
+  ASSERT_GE(model.mesh.num_tets(), kMinParallelElements);
+  CscMatrix K_serial = model.pattern, M_serial = model.pattern;
+  for (int e = 0; e < model.mesh.num_tets(); ++e) {
+    const ElementData& d = model.elements[e];
+    scatter_add(model.space, model.dofs, model.scatter, e, stiffness_matrix<2>(d.geometry, d.lame), 1.0, K_serial);
+    scatter_add_scalar(model.space, model.dofs, model.scatter, e, mass_matrix<2>(d.geometry, d.density), 1.0,
+                       M_serial);
+  }
+  ThreadCount restore;
+  for (int threads : {1, 2}) {
+    set_max_threads(threads);
+    CscMatrix K, M;
+    assemble_stiffness(model, K);
+    assemble_mass(model, M);
+    EXPECT_TRUE(same_bits(K.values, K_serial.values)) << threads << " threads";
+    EXPECT_TRUE(same_bits(M.values, M_serial.values)) << threads << " threads";
+  }
+}
+
 }  // namespace
 }  // namespace bbfem

@@ -134,7 +134,9 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
     auto& rest = rest_->elements<p>();
     rest.resize(model.mesh.num_tets());
     rest_->k0_norm.resize(model.mesh.num_tets());
-    for (int e = 0; e < model.mesh.num_tets(); ++e) {
+    const int ne = model.mesh.num_tets();
+#pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
+    for (int e = 0; e < ne; ++e) {
       const ElementData& d = model.elements[e];
       rest[e].K0 = stiffness_matrix<p>(d.geometry, d.lame);
       rest_->k0_norm[e] = rest[e].K0.norm();

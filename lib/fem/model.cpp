@@ -3,6 +3,7 @@
 #include <bbfem/fem/degree.hpp>
 #include <bbfem/materials/corotation.hpp>
 #include <bbfem/util/error.hpp>
+#include <bbfem/util/parallel.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -113,15 +114,34 @@ Eigen::MatrixXd element_stiffness(const Model& model, int e) {
   });
 }
 
+namespace {
+/// Scatters the element matrices make(e) into A in element order (the
+/// serial loop's sums, with any thread count), computing them in parallel a
+/// chunk of elements at a time so that the buffer stays small.
+template <typename ElementMatrixT, typename Make, typename Scatter>
+void assemble_in_order(int ne, const Make& make, const Scatter& scatter) {
+  constexpr int kChunk = 512;
+  std::vector<ElementMatrixT> chunk(std::min(ne, kChunk));
+  for (int first = 0; first < ne; first += kChunk) {
+    const int count = std::min(kChunk, ne - first);
+#pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
+    for (int k = 0; k < count; ++k) chunk[k] = make(first + k);
+    for (int k = 0; k < count; ++k) scatter(first + k, chunk[k]);
+  }
+}
+}  // namespace
+
 void assemble_stiffness(const Model& model, CscMatrix& K) {
   K = model.pattern;
   with_degree(model.degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
-    for (int e = 0; e < model.mesh.num_tets(); ++e) {
-      const ElementData& d = model.elements[e];
-      const ElementMatrix<p> Ke = stiffness_matrix<p>(d.geometry, d.lame);
-      scatter_add(model.space, model.dofs, model.scatter, e, Ke, 1.0, K);
-    }
+    assemble_in_order<ElementMatrix<p>>(
+        model.mesh.num_tets(),
+        [&](int e) {
+          const ElementData& d = model.elements[e];
+          return stiffness_matrix<p>(d.geometry, d.lame);
+        },
+        [&](int e, const ElementMatrix<p>& Ke) { scatter_add(model.space, model.dofs, model.scatter, e, Ke, 1.0, K); });
   });
 }
 
@@ -129,11 +149,15 @@ void assemble_mass(const Model& model, CscMatrix& M) {
   M = model.pattern;
   with_degree(model.degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
-    for (int e = 0; e < model.mesh.num_tets(); ++e) {
-      const ElementData& d = model.elements[e];
-      const ScalarElementMatrix<p> Me = mass_matrix<p>(d.geometry, d.density);
-      scatter_add_scalar(model.space, model.dofs, model.scatter, e, Me, 1.0, M);
-    }
+    assemble_in_order<ScalarElementMatrix<p>>(
+        model.mesh.num_tets(),
+        [&](int e) {
+          const ElementData& d = model.elements[e];
+          return mass_matrix<p>(d.geometry, d.density);
+        },
+        [&](int e, const ScalarElementMatrix<p>& Me) {
+          scatter_add_scalar(model.space, model.dofs, model.scatter, e, Me, 1.0, M);
+        });
   });
 }
 
