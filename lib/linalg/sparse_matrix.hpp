@@ -62,19 +62,25 @@ namespace details {
 template <bool kDiagonalBlocks, typename Entry>
 void scatter_add_entries(const BBSpace& space, const DofMap& dofs, const ScatterMap& map, int e,
                          const Entry& entry, CscMatrix& A) {
+  constexpr int kMaxNodes = 10;  // p <= 2
   const int N = map.nodes_per_element;
   const int* nodes = space.nodes(e);
   const int* offsets = map.block_offset.data() + static_cast<std::size_t>(e) * N * N;
+  // Each local row's rank among its node's free rows (-1: clamped), looked
+  // up once per element rather than once per entry.
+  int row_rank[3 * kMaxNodes];
+  for (int i = 0; i < N; ++i)
+    for (int a = 0; a < 3; ++a) row_rank[3 * i + a] = dofs(nodes[i], a) < 0 ? -1 : map.rank[3 * nodes[i] + a];
   for (int j = 0; j < N; ++j)
     for (int b = 0; b < 3; ++b) {
       const int col = dofs(nodes[j], b);
       if (col < 0) continue;
-      const int start = A.col_start[col];
+      double* column = A.values.data() + A.col_start[col];
       for (int i = 0; i < N; ++i) {
-        const int base = start + offsets[i * N + j];
+        double* block = column + offsets[i * N + j];
         for (int a = kDiagonalBlocks ? b : 0; a < (kDiagonalBlocks ? b + 1 : 3); ++a) {
-          if (dofs(nodes[i], a) < 0) continue;
-          A.values[base + map.rank[3 * nodes[i] + a]] += entry(i, a, j, b);
+          if (row_rank[3 * i + a] < 0) continue;
+          block[row_rank[3 * i + a]] += entry(i, a, j, b);
         }
       }
     }
