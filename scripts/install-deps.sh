@@ -6,7 +6,13 @@
 # corpora in the test suite; doxygen builds the API documentation
 # (`doxygen Doxyfile`) and its warnings-free test; libopenblas0-pthread
 # replaces the reference BLAS that CHOLMOD links (its supernodal
-# factorization is several times faster with it).
+# factorization is several times faster with it). The pthreads build, not
+# the OpenMP one: with no OPENBLAS_NUM_THREADS it takes its thread count
+# from OMP_NUM_THREADS like bbfem's OpenMP element loops, the two pools
+# work in different phases (factorization; element loops), and on this
+# shared 2-core machine libopenblas0-openmp's spinning threads made one
+# 4,200-tet CHOLMOD factorization 10-15x slower (README, "Parallel element
+# loops").
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq

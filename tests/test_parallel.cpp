@@ -6,6 +6,7 @@
 #include "model_fixtures.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/parallel_assembly.hpp>
+#include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/util/parallel.hpp>
 
 #include <Eigen/Geometry>
@@ -247,6 +248,28 @@ TEST(ThreadCountIndependence, RestMatricesAreThoseOfASerialLoop) {
     assemble_mass(model, M);
     EXPECT_TRUE(same_bits(K.values, K_serial.values)) << threads << " threads";
     EXPECT_TRUE(same_bits(M.values, M_serial.values)) << threads << " threads";
+  }
+}
+
+/// CHOLMOD caps BLAS (and OpenMP, which the OpenMP build of OpenBLAS
+/// follows) at one thread during a solve: the caller's thread count must
+/// be back afterwards, whichever count OpenBLAS had.
+TEST(ThreadCountIndependence, CholmodSolvesKeepTheCallersThreadCount) {
+  if (!openmp_enabled()) GTEST_SKIP() << "built without OpenMP";
+  const Model model = make_model(box_mesh(Vec3(1, 1, 1), {3, 3, 3}), 2, MaterialSpec{}, {});
+  CscMatrix K, M;
+  assemble_stiffness(model, K);
+  assemble_mass(model, M);
+  for (std::size_t k = 0; k < K.values.size(); ++k) K.values[k] += 1e3 * M.values[k];  // SPD
+  auto solver = make_cholmod_solver();
+  solver->analyze(K, MatrixProperties{true, {}});
+  ThreadCount restore;
+  for (int threads : {2, 1, 2}) {
+    set_max_threads(threads);
+    solver->factor(K);
+    Eigen::VectorXd b = Eigen::VectorXd::Ones(model.num_free());
+    solver->solve(b);
+    EXPECT_EQ(max_threads(), threads);
   }
 }
 

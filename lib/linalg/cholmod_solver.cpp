@@ -34,14 +34,16 @@
 // with 2 OpenBLAS threads against 1.1 ms with 1. So each solve runs with
 // OpenBLAS capped at one thread (found at run time with dlsym; nothing to do
 // with the reference BLAS) and the previous count restored after it.
-// The element loops run on OpenMP threads (lib/util/parallel.hpp), in
-// other phases than the factorization. The README's setup selects the
-// OpenMP build of OpenBLAS (libopenblas0-openmp), which runs on the same
-// libgomp pool and follows OpenMP's thread count at every call
-// (omp_get_max_threads, so OMP_NUM_THREADS governs both, and no second pool
-// spins beside the first); its openblas_set_num_threads also sets OpenMP's
-// count. So SerialBlas caps both and restores OpenMP's count last: a
-// caller's setting (set_max_threads) survives a solve with either build.
+// The element loops run on OpenMP threads (lib/util/parallel.hpp) in other
+// phases than the factorization. The pthreads build of OpenBLAS (the
+// README's setup) keeps its own pool but takes its thread count from
+// OMP_NUM_THREADS when OPENBLAS_NUM_THREADS is unset, so one variable sets
+// both, and the pools do not work at the same time. The OpenMP build
+// (libopenblas0-openmp) shares libgomp's pool, but measured on this shared
+// machine it made a 4,200-tet factorization 10-15x slower (README,
+// "Parallel element loops"). Its openblas_set_num_threads also sets
+// OpenMP's count, so SerialBlas caps both and restores OpenMP's count
+// last: a caller's set_max_threads survives a solve with either build.
 //
 // Tested in tests/test_linear_solver.cpp against KLU and a dense solve, on
 // refactorization with new values, on the indefinite fallback and its
