@@ -71,16 +71,26 @@ ElementColouring colour_elements(const BBSpace& space) {
   }
   std::vector<int> colour(nb, -1);
   std::vector<int> taken;  // taken[c] == b: a neighbour of block b has colour c
+  std::vector<int> size;   // blocks per colour so far
   for (int b = 0; b < nb; ++b) {
     const int first = b * kColouringBlockSize, last = std::min(ne, first + kColouringBlockSize);
     for (int q = first; q < last; ++q)
       for (int i = 0; i < space.nodes_per_element; ++i)
         for (int other : node_blocks[space.nodes(order[q])[i]])
           if (colour[other] >= 0) taken[colour[other]] = b;
-    int c = 0;
-    while (c < static_cast<int>(taken.size()) && taken[c] == b) ++c;
-    if (c == static_cast<int>(taken.size())) taken.push_back(-1);
+    // The admissible colour with the fewest blocks so far (a new colour
+    // only when none is admissible): colours of even size, so that no
+    // colour is left with one block and one busy thread.
+    int c = -1;
+    for (int k = 0; k < static_cast<int>(taken.size()); ++k)
+      if (taken[k] != b && (c < 0 || size[k] < size[c])) c = k;
+    if (c < 0) {
+      c = static_cast<int>(taken.size());
+      taken.push_back(-1);
+      size.push_back(0);
+    }
     colour[b] = c;
+    ++size[c];
   }
 
   ElementColouring out;

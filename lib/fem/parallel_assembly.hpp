@@ -52,7 +52,8 @@ constexpr int kColouringBlockSize = 32;
 
 /// Blocks of kColouringBlockSize elements along a Morton curve through the
 /// element centroids, coloured greedily in curve order (each block takes
-/// the lowest colour none of its neighbours has).
+/// the least used colour none of its neighbours has, so colours are of
+/// about equal size).
 ElementColouring colour_elements(const BBSpace& space);
 
 /// For every control point n, the element slots e * N + i (local node i of
