@@ -23,6 +23,7 @@
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/fem/model_spec.hpp>
+#include <bbfem/fem/parallel_assembly.hpp>
 #include <bbfem/fem/probe.hpp>
 #include <bbfem/fem/static_solver.hpp>
 #include <bbfem/io/atomic_file.hpp>
@@ -36,4 +37,5 @@
 #include <bbfem/mesh/mesh_quality.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
 #include <bbfem/util/error.hpp>
+#include <bbfem/util/parallel.hpp>
 #include <bbfem/util/timer.hpp>
