@@ -20,6 +20,16 @@ if(BBFEM_WITH_HYPRE)
   target_link_libraries(bbfem PRIVATE HYPRE::HYPRE)
   target_compile_definitions(bbfem PRIVATE BBFEM_HAVE_HYPRE=1)
 endif()
+# OpenMP for the element loops (lib/util/parallel.hpp). Eigen's own OpenMP
+# (parallel dense products) stays off, as in every target built without
+# OpenMP: the same Eigen code everywhere, and no nested parallelism.
+if(BBFEM_WITH_OPENMP AND OpenMP_CXX_FOUND)
+  target_link_libraries(bbfem PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(bbfem PRIVATE EIGEN_DONT_PARALLELIZE)
+else()
+  # The `#pragma omp` lines are then plain serial loops.
+  target_compile_options(bbfem PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wno-unknown-pragmas>)
+endif()
 foreach(topic bb mesh fem linalg io util)
   add_subdirectory(${topic})
 endforeach()

@@ -6,11 +6,16 @@
 # corpora in the test suite; doxygen builds the API documentation
 # (`doxygen Doxyfile`) and its warnings-free test; libopenblas0-pthread
 # replaces the reference BLAS that CHOLMOD links (its supernodal
-# factorization is several times faster with it); libhypre-dev brings
-# BoomerAMG, the algebraic multigrid preconditioner of the pcg solver
-# (optional: CMake's BBFEM_WITH_HYPRE is on when it is found), and Debian's
-# hypre is built with OpenMPI, whose headers and libraries come with
-# libopenmpi-dev.
+# factorization is several times faster with it). The pthreads build, not
+# the OpenMP one: with no OPENBLAS_NUM_THREADS it takes its thread count
+# from OMP_NUM_THREADS like bbfem's OpenMP element loops, the two pools
+# work in different phases (factorization; element loops), and on this
+# shared 2-core machine libopenblas0-openmp's spinning threads made one
+# 4,200-tet CHOLMOD factorization 10-15x slower (README, "Parallel element
+# loops"). libhypre-dev brings BoomerAMG, the algebraic multigrid
+# preconditioner of the pcg solver (optional: CMake's BBFEM_WITH_HYPRE is on
+# when it is found), and Debian's hypre is built with OpenMPI, whose headers
+# and libraries come with libopenmpi-dev.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
