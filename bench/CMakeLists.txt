@@ -19,3 +19,10 @@ target_compile_options(bench_corotation PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-
 add_executable(bench_newton bench_newton.cpp)
 target_link_libraries(bench_newton PRIVATE bbfem::integrators benchmark::benchmark)
 target_compile_options(bench_newton PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_solver_choice: KLU against CHOLMOD, factor (or refactor) plus one
+# solve of M + h^2 K on P2 boxes of 24-2,016 tets: the crossover behind
+# linear_solver "auto" (lib/linalg/solver_choice.hpp).
+add_executable(bench_solver_choice bench_solver_choice.cpp)
+target_link_libraries(bench_solver_choice PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_solver_choice PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

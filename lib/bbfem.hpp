@@ -29,6 +29,7 @@
 #include <bbfem/io/vtu_writer.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/linalg/newton.hpp>
+#include <bbfem/linalg/solver_choice.hpp>
 #include <bbfem/linalg/sparse_matrix.hpp>
 #include <bbfem/materials/corotation.hpp>
 #include <bbfem/materials/material.hpp>
