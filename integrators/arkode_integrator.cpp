@@ -3,6 +3,7 @@
 #include <bbfem/integrators/details/condensed_newton.hpp>
 #include <bbfem/integrators/details/sundials_adapter.hpp>
 #include <bbfem/integrators/details/sundials_support.hpp>
+#include <bbfem/linalg/solver_choice.hpp>
 
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_butcher_dirk.h>
@@ -32,6 +33,10 @@ namespace {
 
 void validate(const ArkodeOptions& o) {
   validate_common("ArkodeOptions", common_settings(o));
+  if (o.lsetup_frequency < 0)
+    throw InputError("ArkodeOptions::lsetup_frequency: must be >= 0 (0: SUNDIALS' 20)", {}, 0, "lsetup_frequency");
+  if (!(o.delta_gamma_max >= 0))
+    throw InputError("ArkodeOptions::delta_gamma_max: must be >= 0 (0: SUNDIALS' 0.2)", {}, 0, "delta_gamma_max");
   if (!(o.fixed_step >= 0))
     throw InputError("ArkodeOptions::fixed_step: must be >= 0 (0: adaptive steps)", {}, 0, "fixed_step");
   const auto& names = arkode_implicit_tables();
@@ -84,7 +89,8 @@ struct ArkodeIntegrator::Impl final : Adapter {
       // The mass matrix is solved by a solver of the kind given for A (ARKODE
       // solves with M several times per step: with CHOLMOD for A and KLU for
       // M, KLU's mass solves took most of the solve time).
-      if (!solver) solver = make_klu_solver(o.ordering);
+      if (!solver)
+        solver = make_linear_solver(LinearSolverKind::automatic, s.size(), s.symmetric_tangent(), o.ordering);
       condensed_mass.emplace(system, NewtonForm::mass, K, solver->another(), guard, context.get());
       condensed.emplace(system, NewtonForm::arkode, K, std::move(solver), guard, context.get());
     }
@@ -112,7 +118,12 @@ struct ArkodeIntegrator::Impl final : Adapter {
     SUNLinearSolver solver = condensed ? condensed->linear_solver() : klu2n.get();
     check(ARKStepSetLinearSolver(mem.get(), solver, newton_matrix()), "ARKStepSetLinearSolver");
     check(ARKStepSetLinSysFn(mem.get(), &Impl::linear_system_callback), "ARKStepSetLinSysFn");
-    if (options.jacobian_every_step) check(ARKStepSetLSetupFrequency(mem.get(), 1), "ARKStepSetLSetupFrequency");
+    if (options.jacobian_every_step)
+      check(ARKStepSetLSetupFrequency(mem.get(), 1), "ARKStepSetLSetupFrequency");
+    else if (options.lsetup_frequency > 0)
+      check(ARKStepSetLSetupFrequency(mem.get(), options.lsetup_frequency), "ARKStepSetLSetupFrequency");
+    if (options.delta_gamma_max > 0)
+      check(ARKStepSetDeltaGammaMax(mem.get(), options.delta_gamma_max), "ARKStepSetDeltaGammaMax");
 
     if (options.max_step > 0) check(ARKStepSetMaxStep(mem.get(), options.max_step), "ARKStepSetMaxStep");
     if (options.min_step > 0) check(ARKStepSetMinStep(mem.get(), options.min_step), "ARKStepSetMinStep");

@@ -82,8 +82,16 @@ struct ArkodeOptions {
   /// As IdaOptions::max_steps (ARKStepSetMaxNumSteps set to what is left).
   long max_steps = 1000000;
   bool jacobian_every_step = false;
+  /// Newton-matrix lagging (README, "Lagged Newton matrices"): a setup at
+  /// least every lsetup_frequency steps (ARKStepSetLSetupFrequency; 0:
+  /// SUNDIALS' 20) and when gamma has changed by more than delta_gamma_max
+  /// relative to the factored one (ARKStepSetDeltaGammaMax; 0: SUNDIALS'
+  /// 0.2). jacobian_every_step overrides the frequency.
+  int lsetup_frequency = 0;
+  double delta_gamma_max = 0;
   /// KLU's fill-reducing ordering: of the default condensed solver (when
-  /// none is given), of the mass solve, and of SUNLinSol_KLU with full2n.
+  /// none is given and the automatic choice is KLU) and of SUNLinSol_KLU
+  /// with full2n.
   KluOrdering ordering = KluOrdering::amd;
   /// As IdaOptions::max_inverted_elements.
   int max_inverted_elements = -1;
@@ -101,8 +109,9 @@ const std::vector<std::string>& arkode_implicit_tables();
 class ArkodeIntegrator final : public TimeIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused).
-  /// Newton systems are solved by `solver` (nullptr: KLU with
-  /// options.ordering), which the integrator owns; unused with full2n.
+  /// Newton systems are solved by `solver` (nullptr: the automatic choice
+  /// of solver_choice.hpp, KLU with options.ordering when it picks KLU),
+  /// which the integrator owns; unused with full2n.
   /// Throws InputError naming the option when options are invalid (an
   /// unknown table lists valid names).
   ArkodeIntegrator(MechanicalSystem& system, const ArkodeOptions& options,

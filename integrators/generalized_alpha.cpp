@@ -1,8 +1,9 @@
 #include <bbfem/integrators/generalized_alpha.hpp>
 
+#include <bbfem/integrators/details/step_matrix.hpp>
 #include <bbfem/linalg/newton.hpp>
+#include <bbfem/linalg/solver_choice.hpp>
 #include <bbfem/util/error.hpp>
-#include <bbfem/util/timer.hpp>
 
 #include <cmath>
 #include <limits>
@@ -36,15 +37,20 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
  public:
   StepProblem(MechanicalSystem& system, LinearSolver& solver, const GeneralizedAlphaParameters& parameters,
               GeneralizedAlphaStats& stats)
-      : system_(system), solver_(solver), p_(parameters), stats_(stats) {}
+      : system_(system),
+        p_(parameters),
+        stats_(stats),
+        matrix_(system, solver, stats.linear_setups, stats.seconds_factorization, stats.seconds_solve) {}
 
   /// The step of size h starts at (u, v, a).
   void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a, double h) {
     u_ = &u;
     v_ = &v;
     a_ = &a;
-    if (h != h_) factored_ = false;  // a linear material's matrix depends on h only
     h_ = h;
+    // A new h forgets the factored matrix.
+    matrix_.begin(1 - p_.alpha_m, (1 - p_.alpha_f) * p_.gamma * h, (1 - p_.alpha_f) * p_.beta * h * h,
+                  system_.options().tangent);
     // Newmark's u_{n+1} = u_n + h v_n + h^2 (1/2 - beta) a_n + beta h^2 a_{n+1}
     // and v_{n+1} = v_n + h (1 - gamma) a_n + gamma h a_{n+1}: the parts
     // known at the start of the step.
@@ -64,24 +70,14 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
 
   void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) override {
     points(x);
-    // A linear material's K never changes: the matrix is factored once per h.
-    if (system_.is_linear() && factored_) {
-      if (g) {
-        system_.internal_force(u_mid_, f_);
-        assemble_residual(*g);
-      }
-      return;
-    }
-    system_.internal_force_and_tangent(u_mid_, f_, K_);
+    matrix_.setup(u_mid_, g ? &f_ : nullptr);
     if (g) assemble_residual(*g);
-    system_.effective_matrix(1 - p_.alpha_m, (1 - p_.alpha_f) * p_.gamma * h_,
-                             (1 - p_.alpha_f) * p_.beta * h_ * h_, K_, A_);
-    Timer t;
-    solver_.factor(A_);
-    stats_.seconds_factorization += t.seconds();
-    ++stats_.linear_setups;
-    factored_ = true;
   }
+
+  /// After a failed attempt: the retry sets its matrix up afresh.
+  void forget() { matrix_.forget(); }
+
+  bool may_lag() override { return matrix_.may_lag(); }
 
   /// The incremental potential Pi(x) whose gradient is g, when there is
   /// one (f the gradient of E, not the paper force; D constant). Each term's
@@ -100,11 +96,7 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
     return true;
   }
 
-  void solve(Eigen::VectorXd& rhs) override {
-    Timer t;
-    solver_.solve(rhs);
-    stats_.seconds_solve += t.seconds();
-  }
+  void solve(Eigen::VectorXd& rhs) override { matrix_.solve(rhs); }
 
   /// The state at t_{n+1} and at the intermediate points for x = a_{n+1}
   /// (after points(x)).
@@ -133,16 +125,14 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
   }
 
   MechanicalSystem& system_;
-  LinearSolver& solver_;
   const GeneralizedAlphaParameters& p_;
   GeneralizedAlphaStats& stats_;
+  details::StepMatrix matrix_;
   double h_ = 0;
   const Eigen::VectorXd* u_ = nullptr;
   const Eigen::VectorXd* v_ = nullptr;
   const Eigen::VectorXd* a_ = nullptr;
   Eigen::VectorXd u_known_, v_known_, u_new_, v_new_, u_mid_, v_mid_, a_mid_, f_, work_;
-  CscMatrix K_, A_;
-  bool factored_ = false;
 };
 
 GeneralizedAlpha::GeneralizedAlpha(MechanicalSystem& system, const GeneralizedAlphaOptions& options,
@@ -151,9 +141,12 @@ GeneralizedAlpha::GeneralizedAlpha(MechanicalSystem& system, const GeneralizedAl
       system_(system),
       options_(options),
       parameters_(GeneralizedAlphaParameters::from_rho_inf(options.rho_inf)),
-      solver_(solver ? std::move(solver) : make_klu_solver()) {
+      solver_(solver ? std::move(solver)
+                     : make_linear_solver(LinearSolverKind::automatic, system.size(), system.symmetric_tangent())) {
   if (!(options.tol > 0)) throw InputError("generalized-alpha: tol must be > 0");
   if (options.max_iterations < 1) throw InputError("generalized-alpha: max_iterations must be >= 1");
+  if (!(options.lag_ratio >= 0 && options.lag_ratio < 1))
+    throw InputError("generalized-alpha: lag_ratio must be in [0, 1)");
   MatrixProperties properties;
   properties.symmetric = system.symmetric_tangent();
   solver_->analyze(system.model().pattern, properties);
@@ -204,6 +197,7 @@ void GeneralizedAlpha::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, doub
   NewtonOptions newton;
   newton.tol = options_.tol;
   newton.max_iterations = options_.max_iterations;
+  newton.lag_ratio = options_.lag_ratio;
   problem_->begin(u, v, a_, h);
   Eigen::VectorXd x = problem_->initial_guess();
   NewtonResult result;
@@ -214,6 +208,7 @@ void GeneralizedAlpha::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, doub
   } catch (const Error&) {
     ++stats_.convergence_failures;
     stats_.newton_iterations += newton.max_iterations;
+    problem_->forget();
     throw;
   }
   stats_.newton_iterations += result.iterations;

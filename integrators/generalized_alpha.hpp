@@ -38,8 +38,10 @@
 // start of the step, as implicit Euler's does; the constant-acceleration
 // start a_{n+1} = a_n took 12 % fewer iterations on the shipped falling
 // cantilever, the same on the spinning bar and 8 % more on the inverted
-// cube, measured with the default rho_inf), with the rotations, force
-// and tangent refreshed at every iteration. u_{n+1}, v_{n+1} and the
+// cube, measured with the default rho_inf), with the rotations and force
+// refreshed at every iteration and the tangent at every iteration or,
+// lagged (lag_ratio, the default), when Newton slows down, as implicit
+// Euler's. u_{n+1}, v_{n+1} and the
 // intermediate points are affine in x (d u_mid/dx = (1 - alpha_f) beta h^2,
 // d v_mid/dx = (1 - alpha_f) gamma h, d a_mid/dx = 1 - alpha_m), so the
 // Newton matrix is the effective matrix
@@ -79,6 +81,7 @@
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/integrators/fixed_step.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/linalg/newton.hpp>
 
 #include <Eigen/Core>
 
@@ -97,6 +100,9 @@ struct GeneralizedAlphaOptions {
   double tol = 1e-8;          // relative reduction of the Newton residual
   int max_iterations = 20;    // Newton iterations per step
   StepControl control;        // step cutting and the step budget
+  /// Lagged Newton matrix: NewtonOptions::lag_ratio, in [0, 1); 0: a
+  /// matrix set up at every iteration.
+  double lag_ratio = kNewtonLagRatio;
 };
 
 /// The scheme's coefficients from rho_inf (Chung & Hulbert 1993).
@@ -120,9 +126,9 @@ struct GeneralizedAlphaStats {
 class GeneralizedAlpha final : public FixedStepIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused);
-  /// `solver` (nullptr: KLU) is owned and analyses the model's pattern
-  /// here; the mass matrix gets solver->another(). Throws InputError for
-  /// invalid options.
+  /// `solver` (nullptr: the automatic choice of solver_choice.hpp) is
+  /// owned and analyses the model's pattern here; the mass matrix gets
+  /// solver->another(). Throws InputError for invalid options.
   GeneralizedAlpha(MechanicalSystem& system, const GeneralizedAlphaOptions& options,
                    std::unique_ptr<LinearSolver> solver = nullptr);
   GeneralizedAlpha(MechanicalSystem&& system, const GeneralizedAlphaOptions& options,

@@ -3,6 +3,7 @@
 #include <bbfem/integrators/details/condensed_newton.hpp>
 #include <bbfem/integrators/details/sundials_adapter.hpp>
 #include <bbfem/integrators/details/sundials_support.hpp>
+#include <bbfem/linalg/solver_choice.hpp>
 
 #include <ida/ida.h>
 #include <ida/ida_ls.h>
@@ -22,6 +23,8 @@ void validate(const IdaOptions& o) {
   if (o.max_order < 1 || o.max_order > 5)
     throw InputError("IdaOptions::max_order: must be in 1..5 (2 for undamped scenes, see ida_integrator.hpp)", {}, 0,
                      "max_order");
+  if (!(o.delta_cj_lsetup >= 0))
+    throw InputError("IdaOptions::delta_cj_lsetup: must be >= 0 (0: SUNDIALS' 0.25)", {}, 0, "delta_cj_lsetup");
   if (!(o.init_step >= 0)) throw InputError("IdaOptions::init_step: must be >= 0 (0: IDA's estimate)", {}, 0, "init_step");
 }
 
@@ -58,6 +61,9 @@ struct IdaIntegrator::Impl final : Adapter {
       : Adapter(s, "IDA", (validate(o), common_settings(o))), options(o) {
     options.atol_velocity = settings.atol_velocity;
     yp = make_vector(2 * n, context.get());
+    // The condensed path without a solver given: the automatic choice.
+    if (!solver && !o.full2n)
+      solver = make_linear_solver(LinearSolverKind::automatic, s.size(), s.symmetric_tangent(), o.ordering);
     // M a0 = ... by a solver of the kind given for A.
     mass_solver = solver ? solver->another() : make_klu_solver(o.ordering);
     if (o.full2n) {
@@ -65,8 +71,7 @@ struct IdaIntegrator::Impl final : Adapter {
       J = pattern->make_matrix(context.get());
       klu2n = make_timed_klu(y.get(), J.get(), o.ordering, context.get(), &times);
     } else {
-      condensed.emplace(system, NewtonForm::ida, K, solver ? std::move(solver) : make_klu_solver(o.ordering), guard,
-                        context.get());
+      condensed.emplace(system, NewtonForm::ida, K, std::move(solver), guard, context.get());
     }
   }
 
@@ -113,6 +118,8 @@ struct IdaIntegrator::Impl final : Adapter {
       nonlinear_solver->ops->solve = newton_with_setup;
       check(IDASetNonlinearSolver(mem.get(), nonlinear_solver.get()), "IDASetNonlinearSolver");
     }
+    if (options.delta_cj_lsetup > 0)
+      check(IDASetDeltaCjLSetup(mem.get(), options.delta_cj_lsetup), "IDASetDeltaCjLSetup");
     check(IDASetMaxOrd(mem.get(), options.max_order), "IDASetMaxOrd");
     if (options.max_step > 0) check(IDASetMaxStep(mem.get(), options.max_step), "IDASetMaxStep");
     if (options.min_step > 0) check(IDASetMinStep(mem.get(), options.min_step), "IDASetMinStep");

@@ -81,8 +81,13 @@ struct IdaOptions {
   /// its value at the last one, or Newton fails to converge); true: a new
   /// Jacobian at every nonlinear solve.
   bool jacobian_every_step = false;
+  /// A new Newton matrix when cj has changed by more than this relative to
+  /// the factored one (IDASetDeltaCjLSetup; 0: SUNDIALS' 0.25). README,
+  /// "Lagged Newton matrices".
+  double delta_cj_lsetup = 0;
   /// KLU's fill-reducing ordering: of the default condensed solver (when
-  /// none is given), of the mass solve, and of SUNLinSol_KLU with full2n.
+  /// none is given and the automatic choice is KLU), of IDA's mass solve
+  /// with full2n, and of SUNLinSol_KLU with full2n.
   KluOrdering ordering = KluOrdering::amd;  // measured faster than COLAMD here
   /// Residual evaluations at states with more inverted elements than this
   /// ask IDA for a smaller step; -1: no limit (inversion recovery handles
@@ -99,8 +104,9 @@ struct IdaOptions {
 class IdaIntegrator final : public TimeIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused).
-  /// Newton systems are solved by `solver` (nullptr: KLU with
-  /// options.ordering), which the integrator owns; unused with full2n.
+  /// Newton systems are solved by `solver` (nullptr: the automatic choice
+  /// of solver_choice.hpp, KLU with options.ordering when it picks KLU),
+  /// which the integrator owns; unused with full2n.
   /// Throws InputError naming the option when options are invalid.
   IdaIntegrator(MechanicalSystem& system, const IdaOptions& options, std::unique_ptr<LinearSolver> solver = nullptr);
   IdaIntegrator(MechanicalSystem&& system, const IdaOptions& options,

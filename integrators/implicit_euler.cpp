@@ -1,7 +1,8 @@
 #include <bbfem/integrators/implicit_euler.hpp>
 
+#include <bbfem/integrators/details/step_matrix.hpp>
+#include <bbfem/linalg/solver_choice.hpp>
 #include <bbfem/util/error.hpp>
-#include <bbfem/util/timer.hpp>
 
 #include <cmath>
 #include <limits>
@@ -13,16 +14,23 @@ namespace bbfem {
 class ImplicitEuler::StepProblem final : public NewtonProblem {
  public:
   StepProblem(MechanicalSystem& system, LinearSolver& solver, ImplicitEulerStats& stats)
-      : system_(system), solver_(solver), stats_(stats) {}
+      : system_(system),
+        stats_(stats),
+        matrix_(system, solver, stats.linear_setups, stats.seconds_factorization, stats.seconds_solve) {}
 
-  /// The step of size h starts at (u, v); the Newton matrix takes `tangent`.
+  /// The step of size h starts at (u, v); the Newton matrix M + h D + h^2 K
+  /// takes `tangent` (a new h or tangent forgets the factored one).
   void begin(const Eigen::VectorXd& u, const Eigen::VectorXd& v, double h, CorotationTangent tangent) {
     u_ = &u;
     v_ = &v;
-    if (h != h_) factored_ = false;  // a linear material's matrix depends on h
     h_ = h;
-    tangent_ = tangent;
+    matrix_.begin(1.0, h, h * h, tangent);
   }
+
+  /// After a failed attempt: the retry sets its matrix up afresh.
+  void forget() { matrix_.forget(); }
+
+  bool may_lag() override { return matrix_.may_lag(); }
 
   void residual(const Eigen::VectorXd& w, Eigen::VectorXd& g) override {
     u_new_ = *u_ + h_ * w;
@@ -32,22 +40,8 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
 
   void setup(const Eigen::VectorXd& w, Eigen::VectorXd* g) override {
     u_new_ = *u_ + h_ * w;
-    // A linear material's K never changes: M + h D + h^2 K is factored once.
-    if (system_.is_linear() && factored_) {
-      if (g) {
-        system_.internal_force(u_new_, f_);
-        assemble_residual(w, *g);
-      }
-      return;
-    }
-    system_.internal_force_and_tangent(u_new_, f_, K_, tangent_);
+    matrix_.setup(u_new_, g ? &f_ : nullptr);
     if (g) assemble_residual(w, *g);
-    system_.effective_matrix(1.0, h_, h_ * h_, K_, A_);
-    Timer t;
-    solver_.factor(A_);
-    stats_.seconds_factorization += t.seconds();
-    ++stats_.linear_setups;
-    factored_ = true;
   }
 
   /// The incremental potential whose gradient is g (see the header),
@@ -87,9 +81,7 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
   }
 
   void solve(Eigen::VectorXd& rhs) override {
-    Timer t;
-    solver_.solve(rhs);
-    stats_.seconds_solve += t.seconds();
+    matrix_.solve(rhs);
     ++stats_.newton_iterations;  // one solve per iteration, failed steps' included
   }
 
@@ -102,15 +94,12 @@ class ImplicitEuler::StepProblem final : public NewtonProblem {
   }
 
   MechanicalSystem& system_;
-  LinearSolver& solver_;
   ImplicitEulerStats& stats_;
+  details::StepMatrix matrix_;
   double h_ = 0;
   const Eigen::VectorXd* u_ = nullptr;
   const Eigen::VectorXd* v_ = nullptr;
   Eigen::VectorXd u_new_, f_, work_;
-  CscMatrix K_, A_;
-  CorotationTangent tangent_ = CorotationTangent::exact;
-  bool factored_ = false;
 };
 
 ImplicitEuler::ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOptions& options,
@@ -118,10 +107,13 @@ ImplicitEuler::ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOption
     : FixedStepIntegrator("implicit Euler", options.dt, options.control),
       system_(system),
       options_(options),
-      solver_(solver ? std::move(solver) : make_klu_solver()) {
+      solver_(solver ? std::move(solver)
+                     : make_linear_solver(LinearSolverKind::automatic, system.size(), system.symmetric_tangent())) {
   if (!(options.tol > 0)) throw InputError("implicit Euler: tol must be > 0");
   if (!(options.atol >= 0)) throw InputError("implicit Euler: atol must be >= 0");
   if (options.max_iterations < 1) throw InputError("implicit Euler: max_iterations must be >= 1");
+  if (!(options.lag_ratio >= 0 && options.lag_ratio < 1))
+    throw InputError("implicit Euler: lag_ratio must be in [0, 1)");
   MatrixProperties properties;
   properties.symmetric = system.symmetric_tangent();
   solver_->analyze(system.model().pattern, properties);
@@ -156,6 +148,7 @@ void ImplicitEuler::take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, 
   newton.step_tol = options_.tol;
   newton.max_iterations = options_.max_iterations;
   newton.single_iteration = linearized;
+  newton.lag_ratio = options_.lag_ratio;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
   problem_->begin(u, v, h, linearized ? system_.semidefinite_tangent() : tangent());
   NewtonResult result;
@@ -165,6 +158,7 @@ void ImplicitEuler::take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, 
     throw;
   } catch (const Error&) {
     ++stats_.convergence_failures;
+    problem_->forget();
     throw;
   }
   stats_.last_residuals = std::move(result.residuals);

@@ -14,9 +14,10 @@
 // it is indefinite, unchanged elsewhere). It is the first Newton iteration
 // of `full` started from u+ = u wherever the element Hessians are
 // semidefinite; `full` continues with the shared Newton solver
-// (newton.hpp), refreshing the rotations, force and tangent at every
-// iteration, to its relative, absolute and update tests, with a line search
-// on the incremental potential
+// (newton.hpp), refreshing the rotations and force at every iteration and
+// the tangent at every iteration or, lagged (lag_ratio, the default), only
+// when Newton slows down (within the step: each step starts with a fresh
+// matrix), to its relative, absolute and update tests, with a line search on the incremental potential
 //   Pi(w) = 1/2 (w - v).M (w - v) + h/2 w.D w + E(u + h w) - h f_ext.w,
 // which is |x - x_pred|^2_M / (2 h^2) + |x - x_n|^2_D / (2 h) + E(x) -
 // f_ext.x (up to a constant) for x = u + h w, x_pred = u + h v (Kane et al.
@@ -50,6 +51,9 @@ struct ImplicitEulerOptions {
   int max_iterations = 20;     // Newton iterations per step (full)
   StepControl control;         // step cutting, its fallback and the step budget
   double atol = 1e-15;         // absolute Newton test, relative to the residual's scale (full; newton.hpp)
+  /// Lagged Newton matrix (full): NewtonOptions::lag_ratio, in [0, 1); 0:
+  /// a matrix set up at every iteration.
+  double lag_ratio = kNewtonLagRatio;
 };
 
 struct ImplicitEulerStats {
@@ -67,8 +71,9 @@ struct ImplicitEulerStats {
 class ImplicitEuler final : public FixedStepIntegrator {
  public:
   /// The system must outlive the integrator (a temporary is refused);
-  /// `solver` (nullptr: KLU) is owned and analyses the model's pattern
-  /// here. Throws InputError for invalid options.
+  /// `solver` (nullptr: the automatic choice of solver_choice.hpp) is
+  /// owned and analyses the model's pattern here. Throws InputError for
+  /// invalid options.
   ImplicitEuler(MechanicalSystem& system, const ImplicitEulerOptions& options,
                 std::unique_ptr<LinearSolver> solver = nullptr);
   ImplicitEuler(MechanicalSystem&& system, const ImplicitEulerOptions& options,

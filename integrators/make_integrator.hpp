@@ -19,7 +19,8 @@ using IntegratorOptions = std::variant<ImplicitEulerOptions, IdaOptions, ArkodeO
 
 /// The integrator of `options` on `system` (which must outlive it: a
 /// temporary system is refused at compile time). Its Newton systems are
-/// solved by `solver` (nullptr: KLU), which it owns. Throws InputError for
+/// solved by `solver` (nullptr: the automatic choice of
+/// solver_choice.hpp), which it owns. Throws InputError for
 /// invalid options.
 std::unique_ptr<TimeIntegrator> make_integrator(const IntegratorOptions& options, MechanicalSystem& system,
                                                 std::unique_ptr<LinearSolver> solver = nullptr);

@@ -171,6 +171,62 @@ TEST(CondensedSolver, CondensedAndFull2nTrajectoriesAgreeWithinTheIntegrationErr
   expect_condensed_matches_full2n<ArkodeIntegrator, ArkodeOptions>(linear, "ARKODE linear");
 }
 
+TEST(CondensedSolver, ALinearMaterialIsAssembledAndFactoredOncePerCoefficient) {
+  // A linear material's A = M + gamma D + gamma^2 K depends on gamma alone:
+  // ARKODE with fixed steps sets up at one gamma (ESDIRK: one diagonal
+  // coefficient) however often it asks, so the seam factors once, and
+  // K is evaluated once. Asking at every step (jacobian_every_step) then
+  // factors once too; its trajectory differs only by SUNDIALS' Newton
+  // iterations (a setup resets its convergence-rate estimate), within the
+  // nonlinear tolerance (0.1 of the local error test). That a skipped setup
+  // changes nothing is checked above: condensed and full2n (whose
+  // SUNLinSol_KLU factors at every setup) agree to 1e-16 on the linear bar
+  // with fewer setups.
+  FallingBar bar;
+  MechanicalSystem lazy_system(with_material(bar.model, MaterialSpec::Model::linear), corotational_exact(0.5),
+                               gravity(bar.model));
+  MechanicalSystem eager_system(with_material(bar.model, MaterialSpec::Model::linear), corotational_exact(0.5),
+                                gravity(bar.model));
+  ArkodeOptions o;
+  o.fixed_step = 1e-3;
+  ArkodeIntegrator lazy(lazy_system, o);
+  o.jacobian_every_step = true;
+  ArkodeIntegrator eager(eager_system, o);
+  State a{0.0, bar.zero, bar.zero}, b = a;
+  lazy.step_to(a, 0.05);
+  eager.step_to(b, 0.05);
+  const IntegratorSummary l = lazy.summary(), e = eager.summary();
+  const LinearSolverStats &ls = lazy.linear_solver()->stats(), &es = eager.linear_solver()->stats();
+  std::printf("linear ARKODE, %ld fixed steps: setups asked %ld (lazy) / %ld (every step), factorizations %d / %d\n",
+              e.steps, l.jacobian_evaluations, e.jacobian_evaluations, ls.factorizations + ls.refactorizations,
+              es.factorizations + es.refactorizations);
+  EXPECT_EQ(e.steps, 50);
+  EXPECT_GE(e.jacobian_evaluations, e.steps);  // ARKODE asked at every step
+  EXPECT_EQ(es.factorizations + es.refactorizations, 1);
+  EXPECT_EQ(ls.factorizations + ls.refactorizations, 1);
+  EXPECT_EQ(e.linear_setups, 1);
+  EXPECT_EQ(eager_system.counters().tangent_evaluations, 1);  // K assembled once
+  EXPECT_GT(a.u.cwiseAbs().maxCoeff(), 1e-4);
+  const double apart = (a.u - b.u).norm() / a.u.norm();
+  std::printf("lazy vs every-step setups: relative difference of u %.1e\n", apart);
+  EXPECT_LT(apart, 10 * o.rtol);
+
+  // IDA: a factorization only where cj changed.
+  MechanicalSystem ida_system(with_material(bar.model, MaterialSpec::Model::linear), corotational_exact(0.5),
+                              gravity(bar.model));
+  IdaOptions io;
+  io.jacobian_every_step = true;
+  IdaIntegrator ida(ida_system, io);
+  State c{0.0, bar.zero, bar.zero};
+  ida.step_to(c, 0.05);
+  const IntegratorSummary is = ida.summary();
+  const LinearSolverStats& ids = ida.linear_solver()->stats();
+  std::printf("linear IDA, every step: %ld steps, setups asked %ld, factorizations %d\n", is.steps,
+              is.jacobian_evaluations, ids.factorizations + ids.refactorizations);
+  EXPECT_LT(ids.factorizations + ids.refactorizations, is.jacobian_evaluations);
+  EXPECT_EQ(ida_system.counters().tangent_evaluations, 1);
+}
+
 TEST(CondensedSolver, TheSolverGivenIsTheOneThatFactors) {
   // The integrator owns the solver it is given and counts its work.
   FallingBar bar;

@@ -91,7 +91,10 @@ TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
   for (bool exact : {true, false}) {
     Cantilever c;
     MechanicalSystem s(c.model, corotational(exact), c.gravity);
-    ImplicitEuler euler(s, {0.01, true, 1e-12, 30});
+    // The tangent's own convergence needs a matrix at every iteration.
+    ImplicitEulerOptions o{0.01, true, 1e-12, 30};
+    o.lag_ratio = 0;
+    ImplicitEuler euler(s, o);
     Eigen::VectorXd u = Eigen::VectorXd::Zero(s.size()), v = u;
     for (int k = 0; k < 10; ++k) euler.step(u, v);
     const std::vector<double>& r = euler.stats().last_residuals;
@@ -321,11 +324,17 @@ TEST(ImplicitEuler, StiffBodyNearEquilibriumConvergesOnItsRoundOff) {
 }
 
 TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
-  // The half-inverted cube with full Newton at dt = 0.01: the first step
-  // fails, its halves converge, and later steps take the nominal dt.
+  // The half-inverted cube with full Newton (a matrix at every iteration) at
+  // dt = 0.01: the first step fails, its halves converge, and later steps
+  // take the nominal dt. (The lagged matrix takes that first step whole:
+  // checked at the end.)
   ScaledCube c(Vec3(1, 1, -0.5));
+  const auto every_iteration = [](ImplicitEulerOptions o) {
+    o.lag_ratio = 0;
+    return o;
+  };
   {
-    ImplicitEuler euler(c.system, {0.01, true, 1e-8, 20, strict()});
+    ImplicitEuler euler(c.system, every_iteration({0.01, true, 1e-8, 20, strict()}));
     State s{0.0, c.u0, c.zero};
     try {
       euler.step_to(s, 0.3);
@@ -336,7 +345,7 @@ TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
       EXPECT_EQ(euler.summary().convergence_failures, 1);
     }
   }
-  ImplicitEuler euler(c.system, {0.01, true, 1e-8, 20});
+  ImplicitEuler euler(c.system, every_iteration({0.01, true, 1e-8, 20}));
   State s{0.0, c.u0, c.zero};
   euler.step_to(s, 0.3);
   const IntegratorSummary st = euler.summary();
@@ -348,6 +357,18 @@ TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
   EXPECT_EQ(st.convergence_failures, st.step_cuts);
   EXPECT_DOUBLE_EQ(st.last_step, 0.01);
   EXPECT_EQ(c.inverted(s.u), 0);
+
+  // The lagged default recovers too, to the same state within Newton's
+  // tolerance's effect on 30 steps.
+  ImplicitEuler lagged(c.system, ImplicitEulerOptions{0.01, true, 1e-8, 20});
+  State l{0.0, c.u0, c.zero};
+  lagged.step_to(l, 0.3);
+  const IntegratorSummary sl = lagged.summary();
+  std::printf("  lagged matrix: %ld steps, %ld cuts, %ld setups for %ld iterations; |u - u_every| / |u| = %.1e\n",
+              sl.steps, sl.step_cuts, sl.linear_setups, sl.newton_iterations, (l.u - s.u).norm() / s.u.norm());
+  EXPECT_EQ(c.inverted(l.u), 0);
+  EXPECT_LT(sl.linear_setups, st.linear_setups);
+  EXPECT_LT((l.u - s.u).norm(), 1e-4 * s.u.norm());
 }
 
 class MirroredRecovery : public ::testing::TestWithParam<Vec3> {};

@@ -213,6 +213,114 @@ TEST(Newton, ALineSearchWithoutDecreaseFailsTheIterationAndKeepsX) {
   EXPECT_EQ(x, Eigen::VectorXd::Constant(3, 2.0));  // no trial was taken
 }
 
+// ---- Lagged Newton matrix (NewtonOptions::lag_ratio) ----
+
+/// AtanProblem that offers the matrix of its last setup at x0
+/// (reuse_setup), or, when `stale` is set, a matrix of the wrong sign whose
+/// update climbs ||g||: a lagged matrix the line search must reject.
+class LaggedAtan final : public NewtonProblem {
+ public:
+  explicit LaggedAtan(double coupling) : p_(coupling) {}
+  void residual(const Eigen::VectorXd& x, Eigen::VectorXd& g) override { p_.residual(x, g); }
+  void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) override {
+    p_.setup(x, g);
+    negate_ = false;
+    held_ = true;
+  }
+  bool reuse_setup(const Eigen::VectorXd& x, Eigen::VectorXd& g) override {
+    if (!held_) return false;
+    ++reuses;
+    negate_ = stale;
+    p_.residual(x, g);
+    return true;
+  }
+  void solve(Eigen::VectorXd& rhs) override {
+    p_.solve(rhs);
+    if (negate_) rhs = -rhs;
+  }
+  int setups() const { return p_.setups; }
+  bool stale = false;
+  int reuses = 0;
+
+ private:
+  AtanProblem p_;
+  bool held_ = false, negate_ = false;
+};
+
+TEST(Newton, ALaggedMatrixSetsUpLessAndFindsTheSameRoot) {
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(5, -0.8, 0.9);
+  NewtonOptions o;
+  o.tol = 1e-12;
+  LaggedAtan every(0.3), lagged(0.3);
+  Eigen::VectorXd x = x0, y = x0;
+  const NewtonResult full = solve_newton(every, x, o);
+  o.lag_ratio = 0.3;
+  const NewtonResult chord = solve_newton(lagged, y, o);
+  EXPECT_LT(x.norm(), 1e-11);
+  EXPECT_LT(y.norm(), 1e-11);
+  EXPECT_EQ(full.setups, full.iterations);  // x0 and every update but the last
+  EXPECT_EQ(full.setups, every.setups());
+  EXPECT_EQ(chord.setups, lagged.setups());
+  EXPECT_LT(chord.setups, full.setups);
+  EXPECT_GE(chord.iterations, full.iterations);  // linear convergence between setups
+  // No iteration was accepted at a rate above lag_ratio without the next
+  // one getting a new matrix: the residual falls every iteration.
+  for (std::size_t k = 1; k < chord.residuals.size(); ++k) EXPECT_LT(chord.residuals[k], chord.residuals[k - 1]);
+  EXPECT_EQ(lagged.reuses, 0);  // nothing held at the first solve
+}
+
+TEST(Newton, ALaggedMatrixOfAnEarlierSolveIsReusedAtTheStart) {
+  LaggedAtan p(0.3);
+  NewtonOptions o;
+  o.tol = 1e-12;
+  o.lag_ratio = 0.3;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(4, 0.2);
+  solve_newton(p, x, o);
+  const int before = p.setups();
+  x = Eigen::VectorXd::Constant(4, 0.01);  // near the root: the old matrix does
+  const NewtonResult r = solve_newton(p, x, o);
+  EXPECT_LT(x.norm(), 1e-12);
+  EXPECT_EQ(p.reuses, 1);
+  EXPECT_EQ(r.setups, 0);
+  EXPECT_EQ(p.setups(), before);
+  // Without a lag the problem is never asked.
+  o.lag_ratio = 0;
+  x = Eigen::VectorXd::Constant(4, 0.01);
+  const NewtonResult f = solve_newton(p, x, o);
+  EXPECT_EQ(p.reuses, 1);
+  EXPECT_GE(f.setups, 1);
+}
+
+TEST(Newton, ALaggedMatrixWithoutDecreaseIsSetUpAgainBeforeAnythingFails) {
+  LaggedAtan p(0.3);
+  NewtonOptions o;
+  o.tol = 1e-12;
+  o.lag_ratio = 0.3;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(4, 0.5);
+  solve_newton(p, x, o);  // holds a matrix now
+  p.stale = true;         // ... and offers one whose update climbs
+  const int before = p.setups();
+  x = Eigen::VectorXd::Constant(4, 0.5);
+  const NewtonResult r = solve_newton(p, x, o);
+  EXPECT_LT(x.norm(), 1e-12);
+  EXPECT_EQ(p.reuses, 1);
+  EXPECT_GE(r.setups, 1);  // the rejected iteration's repeat
+  EXPECT_EQ(p.setups(), before + r.setups);
+  // The stale matrix's search tries every halving; from x = 0.5 Newton then
+  // takes full steps.
+  EXPECT_EQ(r.line_search_halvings, o.max_halvings);
+}
+
+TEST(Newton, LagRatioOutsideItsRangeIsAnInputError) {
+  AtanProblem p(0.3);
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(2, 0.1);
+  NewtonOptions o;
+  o.lag_ratio = 1;
+  EXPECT_THROW(solve_newton(p, x, o), InputError);
+  o.lag_ratio = -0.1;
+  EXPECT_THROW(solve_newton(p, x, o), InputError);
+}
+
 /// g(x) = c (x - a) computed as c x - c a: at the root, g is the round-off of
 /// two terms of size c |a|, which residual_scale reports (or not).
 class RoundOff final : public NewtonProblem {

@@ -118,7 +118,8 @@ TEST(Scene, AbsentKeysKeepTheDefaults) {
   EXPECT_EQ(s.integrator.min_step, 0.0);       // README: no floor
   EXPECT_EQ(s.integrator.max_steps, 1000000);  // README
   EXPECT_EQ(s.integrator.tangent, IntegratorSpec::Tangent::exact);  // README
-  EXPECT_EQ(s.integrator.linear_solver, IntegratorSpec::LinearSolver::klu);  // README
+  EXPECT_EQ(s.integrator.linear_solver, IntegratorSpec::LinearSolver::automatic);  // README
+  EXPECT_EQ(s.integrator.newton_matrix, IntegratorSpec::NewtonMatrix::lagged);     // README
   EXPECT_EQ(s.time.end, 1.0);
   EXPECT_EQ(s.time.output_every, 0.01);
   EXPECT_FALSE(s.output.vtu);
@@ -228,16 +229,31 @@ TEST(Scene, LinearSolverOfEveryMethod) {
                        "a.json", "")
         .integrator.linear_solver;
   };
-  EXPECT_EQ(solver_of(R"({"method": "ida"})"), IntegratorSpec::LinearSolver::klu);
+  EXPECT_EQ(solver_of(R"({"method": "ida"})"), IntegratorSpec::LinearSolver::automatic);
   EXPECT_EQ(solver_of(R"({"method": "ida", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
   EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
   EXPECT_EQ(solver_of(R"({"method": "arkode", "linear_solver": "full2n"})"), IntegratorSpec::LinearSolver::full2n);
   for (const char* method : {"static", "implicit-euler", "ida", "arkode", "generalized-alpha"}) {
     SCOPED_TRACE(method);
     const std::string m = std::string(R"({"method": ")") + method + '"';
-    EXPECT_EQ(solver_of(m + "}"), IntegratorSpec::LinearSolver::klu);
+    EXPECT_EQ(solver_of(m + "}"), IntegratorSpec::LinearSolver::automatic);
+    EXPECT_EQ(solver_of(m + R"(, "linear_solver": "auto"})"), IntegratorSpec::LinearSolver::automatic);
     EXPECT_EQ(solver_of(m + R"(, "linear_solver": "klu"})"), IntegratorSpec::LinearSolver::klu);
     EXPECT_EQ(solver_of(m + R"(, "linear_solver": "cholmod"})"), IntegratorSpec::LinearSolver::cholmod);
+  }
+}
+
+TEST(Scene, NewtonMatrixOfTheFixedStepMethods) {
+  const auto matrix_of = [](const std::string& integrator) {
+    return parse_scene(R"({"mesh": {"box": {}}, "integrator": )" + integrator + "}", "a.json", "")
+        .integrator.newton_matrix;
+  };
+  for (const char* method : {"implicit-euler", "generalized-alpha"}) {
+    SCOPED_TRACE(method);
+    const std::string m = std::string(R"({"method": ")") + method + '"';
+    EXPECT_EQ(matrix_of(m + "}"), IntegratorSpec::NewtonMatrix::lagged);
+    EXPECT_EQ(matrix_of(m + R"(, "newton_matrix": "lagged"})"), IntegratorSpec::NewtonMatrix::lagged);
+    EXPECT_EQ(matrix_of(m + R"(, "newton_matrix": "every-iteration"})"), IntegratorSpec::NewtonMatrix::every_iteration);
   }
 }
 
@@ -519,10 +535,16 @@ const Malformed kMalformed[] = {
      "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'generalized-alpha'"},
     {"integrator_dt_with_ida", integrator("ida", R"("dt": 0.1)"), "integrator.dt: does not apply to method 'ida'"},
     {"integrator_linear_solver_name", integrator("arkode", R"("linear_solver": "lu")"),
-     R"(integrator.linear_solver: must be one of "klu", "cholmod", "full2n", got string "lu")"},
+     R"(integrator.linear_solver: must be one of "auto", "klu", "cholmod", "full2n", got string "lu")"},
     {"integrator_full2n_with_euler", integrator("implicit-euler", R"("linear_solver": "full2n")"),
      "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'implicit-euler'; "
-     "expected 'klu' or 'cholmod'"},
+     "expected 'auto', 'klu' or 'cholmod'"},
+    {"integrator_newton_matrix_with_ida", integrator("ida", R"("newton_matrix": "lagged")"),
+     "integrator.newton_matrix: does not apply to method 'ida'"},
+    {"integrator_newton_matrix_with_static", integrator("static", R"("newton_matrix": "lagged")"),
+     "integrator.newton_matrix: does not apply to method 'static'"},
+    {"integrator_newton_matrix_name", integrator("generalized-alpha", R"("newton_matrix": "chord")"),
+     R"(integrator.newton_matrix: must be one of "every-iteration", "lagged", got string "chord")"},
     {"integrator_full2n_with_static", integrator("static", R"("linear_solver": "full2n")"),
      "integrator.linear_solver: 'full2n' applies to methods 'ida' and 'arkode' only, not 'static'"},
     {"integrator_rtol_with_static", integrator("static", R"("rtol": 1e-6)"),

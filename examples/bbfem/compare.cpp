@@ -29,7 +29,8 @@ Trajectory simulate(const Problem& problem, const IntegratorSpec& spec) {
   Timer timer;
   try {
     MechanicalSystem system(problem.model, mechanical_options(problem.scene), external_load(problem));
-    std::unique_ptr<TimeIntegrator> integrator = make_integrator(integrator_options(spec), system, linear_solver(spec));
+    std::unique_ptr<TimeIntegrator> integrator = make_integrator(integrator_options(spec), system,
+                                                                linear_solver(spec, system.size(), system.symmetric_tangent()));
     State state{0.0, problem.u0, problem.v0};
     const TimeSpec& time = problem.scene.time;
     for (double t : output_times(0.0, time.end, time.output_every)) {

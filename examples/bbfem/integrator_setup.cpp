@@ -1,5 +1,7 @@
 #include "integrator_setup.hpp"
 
+#include <bbfem/linalg/solver_choice.hpp>
+
 #include <sstream>
 
 namespace bbfem::cli {
@@ -32,6 +34,10 @@ Options adaptive_options(const IntegratorSpec& spec) {
 }
 }  // namespace
 
+double lag_ratio(const IntegratorSpec& spec) {
+  return spec.newton_matrix == IntegratorSpec::NewtonMatrix::lagged ? kNewtonLagRatio : 0.0;
+}
+
 StepControl step_control(const IntegratorSpec& spec) {
   StepControl c;
   c.max_cuts = spec.max_step_cuts;
@@ -59,6 +65,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
       o.control = step_control(spec);
+      o.lag_ratio = lag_ratio(spec);
       return o;
     }
     case IntegratorSpec::Method::generalized_alpha: {
@@ -68,6 +75,7 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec) {
       o.tol = spec.tol;
       o.max_iterations = spec.max_newton_iterations;
       o.control = step_control(spec);
+      o.lag_ratio = lag_ratio(spec);
       return o;
     }
     case IntegratorSpec::Method::static_solve: break;
@@ -83,8 +91,10 @@ StaticOptions static_options(const IntegratorSpec& spec) {
   return o;
 }
 
-std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec) {
+std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec, int dofs, bool symmetric) {
   switch (spec.linear_solver) {
+    case IntegratorSpec::LinearSolver::automatic:
+      return make_linear_solver(LinearSolverKind::automatic, dofs, symmetric);
     case IntegratorSpec::LinearSolver::klu: return make_klu_solver();
     case IntegratorSpec::LinearSolver::cholmod: return make_cholmod_solver();
     case IntegratorSpec::LinearSolver::full2n: break;
@@ -92,12 +102,29 @@ std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec) {
   return nullptr;
 }
 
+std::string linear_solver_key(const LinearSolver& solver) {
+  const std::string name = solver.name();
+  return name.substr(0, name.find(' '));
+}
+
+const char* linear_solver_choice(const IntegratorSpec& spec) {
+  return spec.linear_solver == IntegratorSpec::LinearSolver::automatic ? "auto" : "given";
+}
+
 namespace {
-/// "klu", "cholmod" or "full2n", from the solver in use.
+/// The solver key in use ("klu", "cholmod", ...), or "full2n".
 std::string linear_solver_key(const TimeIntegrator& integrator) {
   const LinearSolver* s = integrator.linear_solver();
-  if (!s) return "full2n";
-  return s->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu";
+  return s ? cli::linear_solver_key(*s) : "full2n";
+}
+
+/// How a fixed-step scheme sets its Newton matrix up, for stats.json.
+std::string newton_matrix(double lag_ratio) {
+  if (lag_ratio == 0) return "every iteration";
+  std::ostringstream s;
+  s << "lagged: set up again when an iteration leaves ||g|| above " << lag_ratio
+    << " of its value before, at a new step size, and after a failed step";
+  return s.str();
 }
 
 /// The tolerances and step limits IDA and ARKODE share, as used: `used`
@@ -139,6 +166,7 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"max_steps", o.control.max_steps},
                   {"max_step_cuts", o.control.max_cuts},
                   {"fallback_step", o.control.fallback && o.full_newton ? "linearized step" : "none"},
+                  {"newton_matrix", o.full_newton ? newton_matrix(o.lag_ratio) : "every step (linearized)"},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, GeneralizedAlphaOptions>) {
           const GeneralizedAlphaParameters p = GeneralizedAlphaParameters::from_rho_inf(o.rho_inf);
@@ -154,6 +182,7 @@ nlohmann::json integrator_settings(const IntegratorOptions& options, const TimeI
                   {"max_newton_iterations", o.max_iterations},
                   {"max_steps", o.control.max_steps},
                   {"max_step_cuts", o.control.max_cuts},
+                  {"newton_matrix", newton_matrix(o.lag_ratio)},
                   {"linear_solver", linear_solver_key(integrator)}};
         } else if constexpr (std::is_same_v<O, IdaOptions>) {
           nlohmann::json s = step_control_settings(o, dynamic_cast<const IdaIntegrator&>(integrator).options());

@@ -33,9 +33,21 @@ IntegratorOptions integrator_options(const IntegratorSpec& spec);
 StaticOptions static_options(const IntegratorSpec& spec);
 
 /// The solver of the n x n effective matrix (or the stiffness, for static)
-/// that integrator.linear_solver names: KLU or CHOLMOD; nullptr for full2n
-/// (IDA and ARKODE then use SUNDIALS' KLU on the 2n x 2n matrix).
-std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec);
+/// that integrator.linear_solver names: KLU or CHOLMOD, or for "auto" the
+/// choice of linalg/solver_choice.hpp for `dofs` free DOFs and a
+/// `symmetric` tangent; nullptr for full2n (IDA and ARKODE then use
+/// SUNDIALS' KLU on the 2n x 2n matrix).
+std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec, int dofs, bool symmetric);
+
+/// The scene's name of a solver ("klu", "cholmod"): the first word of its name().
+std::string linear_solver_key(const LinearSolver& solver);
+
+/// stats.json's settings.linear_solver_choice: "auto" when the solver was
+/// chosen by the rule, "given" when the scene named it.
+const char* linear_solver_choice(const IntegratorSpec& spec);
+
+/// NewtonOptions::lag_ratio of integrator.newton_matrix (0: every iteration).
+double lag_ratio(const IntegratorSpec& spec);
 
 /// The method's settings as they are used, for stats.json (IDA and ARKODE:
 /// atol_velocity after the default rule, and the rule).

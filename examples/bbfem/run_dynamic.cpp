@@ -65,7 +65,8 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   const IntegratorOptions options = integrator_options(scene.integrator);
   std::unique_ptr<TimeIntegrator> stepper;
   try {
-    stepper = make_integrator(options, system, linear_solver(scene.integrator));
+    stepper = make_integrator(options, system,
+                              linear_solver(scene.integrator, system.size(), system.symmetric_tangent()));
   } catch (const InputError& e) {
     // Settings only the integrator can check (a table name): name the file.
     throw InputError(scene.source + ": " + e.what(), scene.source);
@@ -134,6 +135,7 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   } catch (const std::exception&) {  // a state the forces cannot be evaluated at: no residual
   }
   nlohmann::json settings = integrator_settings(options, *stepper);
+  settings["linear_solver_choice"] = linear_solver_choice(scene.integrator);
   settings["degree"] = model.degree();
   settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";
   const char* tangents[] = {"warped", "exact", "projected"};

@@ -64,8 +64,10 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   const Scene& scene = problem.scene;
   const Model& model = *problem.model;
   const Eigen::VectorXd f = external_load(problem);
-  const std::unique_ptr<LinearSolver> solver = linear_solver(scene.integrator);
   const bool linear = scene.material.model == MaterialSpec::Model::linear;
+  // As MechanicalSystem::symmetric_tangent(): all but the paper force's.
+  const bool symmetric = linear || scene.material.corotation == MaterialSpec::Corotation::consistent;
+  const std::unique_ptr<LinearSolver> solver = linear_solver(scene.integrator, model.num_free(), symmetric);
   const StaticOptions options = static_options(scene.integrator);
 
   StaticResult r;
@@ -107,7 +109,8 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   counters["step_cuts"] = r.load_step_cuts;
   nlohmann::json settings = {{"degree", model.degree()},
                              {"material", linear ? "linear" : "corotational"},
-                             {"linear_solver", solver->name().rfind("cholmod", 0) == 0 ? "cholmod" : "klu"}};
+                             {"linear_solver", linear_solver_key(*solver)},
+                             {"linear_solver_choice", linear_solver_choice(scene.integrator)}};
   double seconds_assembly = r.seconds_assembly, seconds_rotations = 0;
   if (system) {
     const MechanicalCounters& mc = system->counters();

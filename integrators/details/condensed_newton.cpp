@@ -115,6 +115,12 @@ CondensedNewton::~CondensedNewton() = default;
 
 void CondensedNewton::setup() {
   const double c = pending_;
+  ++setups_;
+  // A linear material's K (and D) never change, so A depends on c alone: a
+  // setup at the c already factored has nothing to do. SUNDIALS asks for
+  // such setups (ARKODE every 20 steps at the same gamma with fixed steps or
+  // at max_step; IDA after a convergence failure at the same cj).
+  if (form_ != NewtonForm::mass && system_.is_linear() && factored_once_ && c == factored_) return;
   switch (form_) {
     case NewtonForm::ida:
       system_.effective_matrix(c * c, c, 1.0, K_, A_);  // c^2 M + c D + K

@@ -76,7 +76,8 @@ class CondensedNewton {
 
   /// c of the latest Jacobian callback (cj or gamma), for the next setup.
   void set_coefficient(double c) { pending_ = c; }
-  /// Forms and factors A at the pending c (the mass form: M, once).
+  /// Forms and factors A at the pending c (the mass form: M, once; a
+  /// linear material: once per distinct c, see setups()).
   void setup();
   /// x = J^{-1} b with J at the c of the last setup; x and b have length 2n
   /// and may be the same.
@@ -86,6 +87,8 @@ class CondensedNewton {
 
   NewtonForm form() const { return form_; }
   double factored_coefficient() const { return factored_; }
+  /// setup() calls, including those that found A factored already.
+  long setups() const { return setups_; }
   const LinearSolverStats& stats() const { return solver_->stats(); }
   const LinearSolver& solver() const { return *solver_; }
 
@@ -97,6 +100,7 @@ class CondensedNewton {
   CallbackGuard& guard_;
   const int n_;
   double pending_ = 0, factored_ = 0;
+  long setups_ = 0;
   bool analysed_ = false, factored_once_ = false;
   CscMatrix A_, B_;  // the condensed matrix; B = c M + D (ida) at the last setup
   Eigen::VectorXd b1_, b2_, x1_, x2_, work_;

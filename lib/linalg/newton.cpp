@@ -26,13 +26,26 @@ std::string describe(double gn, double g0, const NewtonOptions& o, double floor)
 
 NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const NewtonOptions& options) {
   if (!(options.tol > 0) || !(options.atol >= 0) || !(options.step_tol >= 0) || !(options.stall_factor >= 1) ||
-      options.max_iterations < 1 || options.max_halvings < 0)
+      options.max_iterations < 1 || options.max_halvings < 0 || !(options.lag_ratio >= 0 && options.lag_ratio < 1))
     throw InputError(
-        "Newton: tol must be > 0, atol and step_tol >= 0, stall_factor >= 1, max_iterations >= 1 and "
-        "max_halvings >= 0");
+        "Newton: tol must be > 0, atol and step_tol >= 0, stall_factor >= 1, max_iterations >= 1, "
+        "max_halvings >= 0 and lag_ratio in [0, 1)");
   NewtonResult result;
   Eigen::VectorXd g, dx, x_trial, g_trial;
-  problem.setup(x, &g);
+  const bool lag = options.lag_ratio > 0 && !options.single_iteration;
+  // Whether the matrix was set up at the current x (not lagged).
+  bool fresh = true;
+  const auto set_up_at_x = [&] {
+    problem.setup(x, nullptr);
+    ++result.setups;
+    fresh = true;
+  };
+  if (lag && problem.reuse_setup(x, g)) {
+    fresh = false;
+  } else {
+    problem.setup(x, &g);
+    ++result.setups;
+  }
   double gn = g.norm();
   const double g0 = gn;
   result.residuals.push_back(gn);
@@ -55,8 +68,15 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
       result.converged_by = NewtonTest::single_iteration;
       break;
     }
+    if (!dx.allFinite() && !fresh) {  // a lagged matrix: retry with one set up at x
+      set_up_at_x();
+      continue;
+    }
     if (!dx.allFinite()) throw SolverError("Newton: the update is not finite (" + describe(gn, g0, options, floor) + ")");
-    if (options.step_tol > 0 && dx.norm() <= options.step_tol * x.norm()) {
+    // The update test needs Newton's quadratic convergence (the error left
+    // after a small update is of its square): with a lagged matrix the
+    // residual tests decide, or the next iteration with a fresh matrix.
+    if (fresh && options.step_tol > 0 && dx.norm() <= options.step_tol * x.norm()) {
       // x no longer moves: take the update (whatever the residual's noise
       // says about it) and stop.
       x += dx;
@@ -71,6 +91,10 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
     // start, a large load step) are kept from throwing x far off.
     double pi = 0, pi_trial = 0;
     const double slope = g.dot(dx);
+    if (!fresh && slope >= 0 && problem.merit(x, pi)) {  // a lagged matrix that does not descend
+      set_up_at_x();
+      continue;
+    }
     const bool use_merit = slope < 0 && problem.merit(x, pi) && std::isfinite(pi);
     double alpha = 1, trial = 0;
     bool accepted = false;
@@ -99,6 +123,10 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
       alpha *= 0.5;
     }
     result.line_search_halvings += halvings;
+    if (!accepted && !fresh) {  // a lagged matrix: retry with one set up at x
+      set_up_at_x();
+      continue;
+    }
     if (!accepted) {
       if (gn <= options.stall_factor * threshold()) {  // on the floor already: x is as good as it gets
         result.converged_by = NewtonTest::stall;
@@ -114,6 +142,7 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
     x.swap(x_trial);
     g.swap(g_trial);
     stalls = trial > 0.5 * gn ? stalls + 1 : 0;
+    const double rate = trial / gn;
     gn = trial;
     result.residuals.push_back(gn);
     floor = absolute();
@@ -136,7 +165,13 @@ NewtonResult solve_newton(NewtonProblem& problem, Eigen::VectorXd& x, const Newt
         << describe(gn, g0, options, floor) << ")";
       throw SolverError(s.str());
     }
-    problem.setup(x, nullptr);
+    // Lagged: set up afresh when the rate is above lag_ratio, or too slow
+    // to reach the threshold in the iterations that are left.
+    const int left = options.max_iterations - result.iterations;
+    if (!lag || rate > options.lag_ratio || gn * std::pow(rate, left) > threshold() || !problem.may_lag())
+      set_up_at_x();
+    else
+      fresh = false;
   }
   if (!x.allFinite()) throw StateError("Newton: the solution is not finite");
   return result;

@@ -21,6 +21,28 @@
 //             has not halved in 3 iterations, or the line search finds no
 //             decrease there: the residual sits on a round-off floor.
 // A problem without a scale (the default 0) has no absolute test.
+//
+// Lagged Newton matrix (NewtonOptions::lag_ratio = theta > 0), a modified
+// Newton method: the matrix of an earlier setup is kept while it makes the
+// residual fall fast, and set up afresh at the accepted x when an iteration
+// reduced ||g|| by less, ||g_{k+1}|| > theta ||g_k||, or at a rate that
+// would not reach the threshold in the iterations left, or when the problem
+// says its matrix must not lag there (NewtonProblem::may_lag). The residual (and with
+// it every rotation of a corotational force) is evaluated at every
+// iteration as before: only the matrix lags. At x0 the problem may offer a
+// matrix it kept from an earlier solve (NewtonProblem::reuse_setup: the
+// previous step's, for the same step size); when the line search finds no
+// decrease, the update is not finite, or (with a potential) it does not
+// descend, with a lagged matrix, the iteration is repeated with a matrix set
+// up at x before anything fails; the update test applies to updates of a
+// fresh matrix only (a lagged one converges linearly, so a small update
+// does not mean a small error).
+// With a lagged matrix the iteration converges linearly, at a rate of
+// about ||I - J_lag^{-1} J||, so theta bounds the rate it accepts (Kelley,
+// Solving Nonlinear Equations with Newton's Method, SIAM 2003, sec. 2.3 and
+// 1.3: the chord and Shamanskii methods; the convergence test of the lag
+// after Brown, Hindmarsh and Petzold 1994, SIAM J. Sci. Comput. 15:1467,
+// as IDA's and ARKODE's Newton iterations use it).
 #pragma once
 
 #include <Eigen/Core>
@@ -51,7 +73,16 @@ struct NewtonOptions {
   /// Take exactly one full update and stop (no residual at the result, no
   /// line search): the linearized one-solve schemes.
   bool single_iteration = false;
+  /// In [0, 1): 0 sets the matrix up at every iteration; theta > 0 lags it
+  /// (see the file comment) and sets it up afresh after an iteration with
+  /// ||g_{k+1}|| > theta ||g_k||.
+  double lag_ratio = 0;
 };
+
+/// The lag_ratio the fixed-step schemes use by default (`newton_matrix:
+/// "lagged"`), measured on corotational P2 runs (README, "Lagged Newton
+/// matrices"): of the ratios tried, the one with the least wall time.
+constexpr double kNewtonLagRatio = 0.5;
 
 /// Which test ended a converged Newton solve.
 enum class NewtonTest { relative, absolute, update, stall, single_iteration };
@@ -61,6 +92,7 @@ struct NewtonResult {
   int line_search_halvings = 0;  // over all iterations
   NewtonTest converged_by = NewtonTest::relative;
   bool stalled = false;          // converged_by == stall
+  int setups = 0;                // Newton matrices set up (x0's included); reused ones not
   /// ||g|| at x0 and after every iteration (only x0's for single_iteration).
   std::vector<double> residuals;
 };
@@ -75,6 +107,17 @@ class NewtonProblem {
   /// a linear problem's). When g is not null, also writes g(x) there, so a
   /// problem that evaluates both in one pass pays for one.
   virtual void setup(const Eigen::VectorXd& x, Eigen::VectorXd* g) = 0;
+  /// With a lagged matrix (NewtonOptions::lag_ratio > 0), at x0: when the
+  /// problem holds a matrix of an earlier setup that solve() may still use
+  /// (e.g. the previous step's, for the same step size), writes g(x) into g
+  /// and returns true; otherwise returns false and does nothing (Newton
+  /// then calls setup). The default: false.
+  virtual bool reuse_setup(const Eigen::VectorXd& /*x*/, Eigen::VectorXd& /*g*/) { return false; }
+  /// With a lagged matrix, after an accepted iteration: whether the matrix
+  /// may be kept at the new x at all (false: set up afresh, e.g. where
+  /// elements are inverted or nearly so and the tangent changes abruptly).
+  /// The default: true.
+  virtual bool may_lag() { return true; }
   /// Overwrites rhs with J^{-1} rhs for the matrix of the last setup.
   virtual void solve(Eigen::VectorXd& rhs) = 0;
   /// A potential whose gradient is g, when the problem has one (the static

@@ -50,9 +50,13 @@ const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec:
                                                        {"exact", IntegratorSpec::Tangent::exact},
                                                        {"projected", IntegratorSpec::Tangent::projected}};
 const NameTable<IntegratorSpec::LinearSolver> kLinearSolvers = {
+    {"auto", IntegratorSpec::LinearSolver::automatic},
     {"klu", IntegratorSpec::LinearSolver::klu},
     {"cholmod", IntegratorSpec::LinearSolver::cholmod},
     {"full2n", IntegratorSpec::LinearSolver::full2n}};
+const NameTable<IntegratorSpec::NewtonMatrix> kNewtonMatrices = {
+    {"every-iteration", IntegratorSpec::NewtonMatrix::every_iteration},
+    {"lagged", IntegratorSpec::NewtonMatrix::lagged}};
 const NameTable<BoxSplit> kBoxSplits = {{"kuhn", BoxSplit::kuhn}, {"mirrored", BoxSplit::mirrored}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
@@ -73,13 +77,13 @@ bool applies_to(Method method, const std::string& key) {
   static const std::vector<std::pair<Method, Keys>> by_method = {
       {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver"}},
       {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step",
-                                "linear_solver", "max_steps"}},
+                                "linear_solver", "max_steps", "newton_matrix"}},
       {Method::ida, {"rtol", "atol", "atol_velocity", "max_order", "max_step", "min_step", "max_steps",
                      "linear_solver"}},
       {Method::arkode, {"rtol", "atol", "atol_velocity", "table", "max_step", "min_step", "max_steps",
                         "linear_solver"}},
       {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "max_step_cuts", "linear_solver",
-                                   "max_steps"}}};
+                                   "max_steps", "newton_matrix"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   if (in(common)) return true;
   for (const auto& [m, keys] : by_method)
@@ -432,7 +436,7 @@ void check_step_budget(const Scene& s) {
 IntegratorSpec read_integrator(const Reader& r) {
   r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step", "rho_inf",
                 "rtol", "atol", "atol_velocity", "max_order", "table", "max_step", "min_step", "max_steps",
-                "load_steps", "tangent", "linear_solver"});
+                "load_steps", "tangent", "linear_solver", "newton_matrix"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
@@ -464,7 +468,8 @@ IntegratorSpec read_integrator(const Reader& r) {
   if (s.linear_solver == IntegratorSpec::LinearSolver::full2n && s.method != Method::ida &&
       s.method != Method::arkode)
     r.at().key("linear_solver").fail("'full2n' applies to methods 'ida' and 'arkode' only, not '" +
-                                     name_of(kMethods, s.method) + "'; expected 'klu' or 'cholmod'");
+                                     name_of(kMethods, s.method) + "'; expected 'auto', 'klu' or 'cholmod'");
+  r.choice("newton_matrix", s.newton_matrix, kNewtonMatrices);
   return s;
 }
 

@@ -74,10 +74,16 @@ struct IntegratorSpec {
   // all nonlinear methods
   enum class Tangent { warped, exact, projected } tangent = Tangent::exact;
   // every method: the solver of the n x n effective matrix (the stiffness
-  // for static), KLU (default) or CHOLMOD (supernodal Cholesky, with an LU
-  // fallback for indefinite matrices); ida / arkode only: full2n, SUNDIALS'
-  // KLU on the full 2n x 2n Jacobian (the reference).
-  enum class LinearSolver { klu, cholmod, full2n } linear_solver = LinearSolver::klu;
+  // for static), automatic (default: "auto", the rule of
+  // linalg/solver_choice.hpp on the DOF count and the tangent's symmetry),
+  // KLU or CHOLMOD (supernodal Cholesky, with an LU fallback for indefinite
+  // matrices); ida / arkode only: full2n, SUNDIALS' KLU on the full 2n x 2n
+  // Jacobian (the reference).
+  enum class LinearSolver { automatic, klu, cholmod, full2n } linear_solver = LinearSolver::automatic;
+  // implicit-euler (full Newton) and generalized-alpha: a Newton matrix set
+  // up at every iteration, or lagged (kept over iterations and steps while
+  // Newton converges fast: NewtonOptions::lag_ratio)
+  enum class NewtonMatrix { every_iteration, lagged } newton_matrix = NewtonMatrix::lagged;
 };
 
 struct TimeSpec {
