@@ -414,6 +414,22 @@ TEST_F(Cli, CholmodRunMatchesKluWithinTheTolerance) {
   EXPECT_LT(diff, 1e-6 * scale);  // rtol; measured 1.4e-10
   const auto stats = nlohmann::json::parse(slurp(dir_ / "cholmod/stats.json"));
   EXPECT_EQ(stats["settings"]["linear_solver"], "cholmod");
+  EXPECT_EQ(stats["settings"]["linear_solver_choice"], "given");
+  // The default picks KLU for this bar (below 1,000 DOFs) and CHOLMOD from
+  // 1,000 DOFs on (8 x 2 x 2 cells), and says so.
+  const Result small = bbfem("run scene.json --out small --set time.end=0.02");
+  ASSERT_EQ(small.status, 0) << small.err;
+  const auto s = nlohmann::json::parse(slurp(dir_ / "small/stats.json"));
+  EXPECT_EQ(s["settings"]["linear_solver"], "klu");
+  EXPECT_EQ(s["settings"]["linear_solver_choice"], "auto");
+  EXPECT_LT(s["mesh"]["dofs"].get<int>(), 1000);
+  const Result big = bbfem("run scene.json --out big --set time.end=0.02 --set 'mesh.box.cells=[8,2,2]'");
+  ASSERT_EQ(big.status, 0) << big.err;
+  const auto l = nlohmann::json::parse(slurp(dir_ / "big/stats.json"));
+  EXPECT_EQ(l["settings"]["linear_solver"], "cholmod");
+  EXPECT_EQ(l["settings"]["linear_solver_choice"], "auto");
+  EXPECT_EQ(l["linear_solver"]["name"], "cholmod (supernodal)");
+  EXPECT_GE(l["mesh"]["dofs"].get<int>(), 1000);
   EXPECT_EQ(stats["linear_solver"]["name"], "cholmod (supernodal)");
   EXPECT_GT(stats["linear_solver"]["factorizations"].get<int>(), 0);
   EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
@@ -636,7 +652,10 @@ TEST_F(Cli, GeneralizedAlphaRunWritesTheOutputsAndBooksTheEnergy) {
   EXPECT_EQ(settings["beta"], 0.25);
   EXPECT_EQ(settings["dt"], 0.01);
   EXPECT_EQ(settings["newton"], "full");
+  // The default "auto": KLU below 1,000 DOFs.
   EXPECT_EQ(settings["linear_solver"], "klu");
+  EXPECT_EQ(settings["linear_solver_choice"], "auto");
+  EXPECT_EQ(settings["newton_matrix"].get<std::string>().rfind("lagged", 0), 0u) << settings["newton_matrix"];
   const auto& c = stats["counters"];
   EXPECT_EQ(c["steps"], 50);
   EXPECT_GE(c["newton_iterations"].get<long>(), 50);
