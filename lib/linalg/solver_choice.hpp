@@ -8,8 +8,8 @@
 //   symmetric, fewer than kCholmodMinDofs DOFs  -> KLU
 //   symmetric, kCholmodMinDofs DOFs or more     -> CHOLMOD
 //
-// The crossover comes from bench/bench_solver_choice (README, "Choosing the
-// linear solver"): the refactorization plus one solve of M + h^2 K on
+// The crossover comes from bench/bench_solver_choice (README, the
+// `linear_solver` key under "Scene file"): the refactorization plus one solve of M + h^2 K on
 // clamped P2 boxes, the cost an integrator pays per setup after its first.
 // KLU's refactorization on the previous pivot order is faster up to about
 // 600 DOFs (180 DOFs: 0.20 vs 0.30 ms; 600 DOFs: 4.4 vs 9.5 ms), the two are
