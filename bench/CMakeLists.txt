@@ -41,3 +41,10 @@ target_compile_options(bench_solvers PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wal
 add_executable(bench_elements bench_elements.cpp)
 target_link_libraries(bench_elements PRIVATE bbfem::bbfem benchmark::benchmark)
 target_compile_options(bench_elements PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+# bench_solver_choice: KLU against CHOLMOD, factor (or refactor) plus one
+# solve of M + h^2 K on P2 boxes of 24-2,016 tets: the crossover behind
+# linear_solver "auto" (lib/linalg/solver_choice.hpp).
+add_executable(bench_solver_choice bench_solver_choice.cpp)
+target_link_libraries(bench_solver_choice PRIVATE bbfem::bbfem benchmark::benchmark)
+target_compile_options(bench_solver_choice PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

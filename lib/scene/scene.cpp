@@ -50,6 +50,7 @@ const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec:
                                                        {"exact", IntegratorSpec::Tangent::exact},
                                                        {"projected", IntegratorSpec::Tangent::projected}};
 const NameTable<IntegratorSpec::LinearSolver> kLinearSolvers = {
+    {"auto", IntegratorSpec::LinearSolver::automatic},
     {"klu", IntegratorSpec::LinearSolver::klu},
     {"cholmod", IntegratorSpec::LinearSolver::cholmod},
     {"pcg", IntegratorSpec::LinearSolver::pcg},
@@ -59,6 +60,9 @@ const NameTable<IntegratorSpec::Preconditioner> kPreconditioners = {
     {"amg", IntegratorSpec::Preconditioner::amg},
     {"ic", IntegratorSpec::Preconditioner::ic},
     {"jacobi", IntegratorSpec::Preconditioner::jacobi}};
+const NameTable<IntegratorSpec::NewtonMatrix> kNewtonMatrices = {
+    {"every-iteration", IntegratorSpec::NewtonMatrix::every_iteration},
+    {"lagged", IntegratorSpec::NewtonMatrix::lagged}};
 const NameTable<BoxSplit> kBoxSplits = {{"kuhn", BoxSplit::kuhn}, {"mirrored", BoxSplit::mirrored}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
@@ -79,13 +83,13 @@ bool applies_to(Method method, const std::string& key) {
   static const std::vector<std::pair<Method, Keys>> by_method = {
       {Method::static_solve, {"tol", "max_newton_iterations", "load_steps", "linear_solver", "preconditioner"}},
       {Method::implicit_euler, {"dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step",
-                                "linear_solver", "preconditioner", "max_steps"}},
+                                "linear_solver", "preconditioner", "max_steps", "newton_matrix"}},
       {Method::ida, {"rtol", "atol", "atol_velocity", "max_order", "max_step", "min_step", "max_steps",
                      "linear_solver", "preconditioner"}},
       {Method::arkode, {"rtol", "atol", "atol_velocity", "table", "max_step", "min_step", "max_steps",
                         "linear_solver", "preconditioner"}},
       {Method::generalized_alpha, {"dt", "rho_inf", "tol", "max_newton_iterations", "max_step_cuts", "linear_solver",
-                                   "preconditioner", "max_steps"}}};
+                                   "preconditioner", "max_steps", "newton_matrix"}}};
   const auto in = [&](const Keys& keys) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   if (in(common)) return true;
   for (const auto& [m, keys] : by_method)
@@ -438,7 +442,7 @@ void check_step_budget(const Scene& s) {
 IntegratorSpec read_integrator(const Reader& r) {
   r.allow_only({"method", "dt", "newton", "tol", "max_newton_iterations", "max_step_cuts", "fallback_step", "rho_inf",
                 "rtol", "atol", "atol_velocity", "max_order", "table", "max_step", "min_step", "max_steps",
-                "load_steps", "tangent", "linear_solver", "preconditioner"});
+                "load_steps", "tangent", "linear_solver", "preconditioner", "newton_matrix"});
   r.require("method");
   IntegratorSpec s;
   r.choice("method", s.method, kMethods);
@@ -470,13 +474,14 @@ IntegratorSpec read_integrator(const Reader& r) {
   if (s.linear_solver == IntegratorSpec::LinearSolver::full2n && s.method != Method::ida &&
       s.method != Method::arkode)
     r.at().key("linear_solver").fail("'full2n' applies to methods 'ida' and 'arkode' only, not '" +
-                                     name_of(kMethods, s.method) + "'; expected 'klu', 'cholmod' or 'pcg'");
+                                     name_of(kMethods, s.method) + "'; expected 'auto', 'klu', 'cholmod' or 'pcg'");
   if (r.has("preconditioner")) {
     r.choice("preconditioner", s.preconditioner, kPreconditioners);
-    if (s.linear_solver != IntegratorSpec::LinearSolver::pcg)
-      r.at().key("preconditioner").fail("applies to linear_solver 'pcg' only, not '" +
+    if (s.linear_solver != IntegratorSpec::LinearSolver::pcg && s.linear_solver != IntegratorSpec::LinearSolver::automatic)
+      r.at().key("preconditioner").fail("applies to linear_solver 'pcg' and 'auto' only, not '" +
                                         name_of(kLinearSolvers, s.linear_solver) + "'");
   }
+  r.choice("newton_matrix", s.newton_matrix, kNewtonMatrices);
   return s;
 }
 

@@ -74,14 +74,21 @@ struct IntegratorSpec {
   // all nonlinear methods
   enum class Tangent { warped, exact, projected } tangent = Tangent::exact;
   // every method: the solver of the n x n effective matrix (the stiffness
-  // for static), KLU (default) or CHOLMOD (supernodal Cholesky, with an LU
-  // fallback for indefinite matrices); ida / arkode only: full2n, SUNDIALS'
-  // KLU on the full 2n x 2n Jacobian (the reference); pcg: preconditioned
-  // conjugate gradients (MINRES / GMRES where indefinite / unsymmetric).
-  enum class LinearSolver { klu, cholmod, pcg, full2n } linear_solver = LinearSolver::klu;
-  // linear_solver pcg only: its preconditioner; auto is jacobi for the time
-  // integrators and, for static, amg when bbfem has hypre, else ic.
+  // for static), automatic (default: "auto", the rule of
+  // linalg/solver_choice.hpp on the DOF count and the tangent's symmetry),
+  // KLU or CHOLMOD (supernodal Cholesky, with an LU fallback for indefinite
+  // matrices); pcg: preconditioned conjugate gradients (MINRES / GMRES where
+  // indefinite / unsymmetric); ida / arkode only: full2n, SUNDIALS' KLU on
+  // the full 2n x 2n Jacobian (the reference).
+  enum class LinearSolver { automatic, klu, cholmod, pcg, full2n } linear_solver = LinearSolver::automatic;
+  // linear_solver pcg (or auto when it picks pcg): its preconditioner; auto
+  // is jacobi for the time integrators and, for static, amg when bbfem has
+  // hypre, else ic.
   enum class Preconditioner { automatic, amg, ic, jacobi } preconditioner = Preconditioner::automatic;
+  // implicit-euler (full Newton) and generalized-alpha: a Newton matrix set
+  // up at every iteration, or lagged (kept over the iterations of a step
+  // while Newton converges fast: NewtonOptions::lag_ratio)
+  enum class NewtonMatrix { every_iteration, lagged } newton_matrix = NewtonMatrix::lagged;
 };
 
 struct TimeSpec {
