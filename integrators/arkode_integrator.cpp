@@ -90,7 +90,8 @@ struct ArkodeIntegrator::Impl final : Adapter {
       // solves with M several times per step: with CHOLMOD for A and KLU for
       // M, KLU's mass solves took most of the solve time).
       if (!solver)
-        solver = make_linear_solver(LinearSolverKind::automatic, s.size(), s.symmetric_tangent(), o.ordering);
+        solver = make_linear_solver(LinearSolverKind::automatic, s.size(), s.symmetric_tangent(), true, o.ordering,
+                                    adaptive_iterative_options(o.rtol));
       condensed_mass.emplace(system, NewtonForm::mass, K, solver->another(), guard, context.get());
       condensed.emplace(system, NewtonForm::arkode, K, std::move(solver), guard, context.get());
     }

@@ -64,7 +64,8 @@ struct IdaIntegrator::Impl final : Adapter {
     yp = make_vector(2 * n, context.get());
     // The condensed path without a solver given: the automatic choice.
     if (!solver && !o.full2n)
-      solver = make_linear_solver(LinearSolverKind::automatic, s.size(), s.symmetric_tangent(), o.ordering);
+      solver = make_linear_solver(LinearSolverKind::automatic, s.size(), s.symmetric_tangent(), true, o.ordering,
+                                  adaptive_iterative_options(o.rtol));
     // M a0 = ... by a solver of the kind given for A.
     mass_solver = solver ? solver->another() : make_klu_solver(o.ordering);
     if (o.full2n) {

@@ -289,6 +289,23 @@ TEST(IterativeSolver, AmgWithTheRigidModes) {
   EXPECT_LT(with_modes, without);
 }
 
+TEST(IterativeSolver, AnAmgSolverAliveAtExitLetsTheProcessEndCleanly) {
+  // MPI and hypre are finalised at exit; a preconditioner held by a static
+  // object is destroyed after that and must not call them (OpenMPI aborts
+  // the process, which fails this test's exit status).
+  if (!amg_available()) GTEST_SKIP() << "built without hypre";
+  static std::unique_ptr<LinearSolver> held;
+  const Box box(16);
+  IterativeSolveOptions o;
+  o.preconditioner = Preconditioner::amg;
+  held = make_pcg_solver(o);
+  held->analyze(box.K, matrix_properties(box.model, true));
+  held->factor(box.K);
+  Eigen::VectorXd x = box.load();
+  held->solve(x);
+  EXPECT_GT(held->stats().factorizations, 0);
+}
+
 TEST(IterativeSolver, RigidModesAndComponentsOfAPartiallyClampedModel) {
   FixedSpec roller;  // the x = 1 face slides in y and z only
   roller.box = {Vec3(1 - 1e-9, -1, -1), Vec3(1 + 1e-9, 1, 1)};

@@ -30,7 +30,25 @@ TEST(SolverChoice, SymmetricMatricesGoToCholmodFromTheCrossoverOn) {
 }
 
 TEST(SolverChoice, ANonSymmetricTangentAlwaysGetsAnLu) {
-  for (int dofs : {10, kCholmodMinDofs, 1000000}) EXPECT_EQ(choose_linear_solver(dofs, false), LinearSolverKind::klu);
+  for (int dofs : {10, kCholmodMinDofs, kPcgMinDofs, 1000000})
+    for (bool adaptive : {false, true})
+      EXPECT_EQ(choose_linear_solver(dofs, false, adaptive), LinearSolverKind::klu);
+}
+
+TEST(SolverChoice, ErrorControlledStepsGoToPcgFromItsCrossoverOn) {
+  EXPECT_EQ(choose_linear_solver(kPcgMinDofs - 1, true, true), LinearSolverKind::cholmod);
+  EXPECT_EQ(choose_linear_solver(kPcgMinDofs, true, true), LinearSolverKind::pcg);
+  EXPECT_EQ(choose_linear_solver(1000000, true, true), LinearSolverKind::pcg);
+  EXPECT_EQ(choose_linear_solver(500, true, true), LinearSolverKind::klu);
+  // Fixed steps and the static solve stay direct at any size.
+  EXPECT_EQ(choose_linear_solver(1000000, true, false), LinearSolverKind::cholmod);
+  const auto pcg = make_linear_solver(LinearSolverKind::automatic, kPcgMinDofs, true, true, KluOrdering::amd,
+                                      adaptive_iterative_options(1e-6));
+  EXPECT_TRUE(pcg->is_iterative());
+  EXPECT_EQ(pcg->name().rfind("pcg", 0), 0u);
+  EXPECT_NE(pcg->name().find("jacobi"), std::string::npos) << pcg->name();
+  EXPECT_DOUBLE_EQ(adaptive_iterative_options(1e-6).rtol, kAdaptiveLinearTolerance * 1e-6);
+  EXPECT_EQ(linear_solver_name(LinearSolverKind::pcg), "pcg");
 }
 
 TEST(SolverChoice, MakeResolvesTheAutomaticChoice) {
@@ -61,8 +79,8 @@ TEST(SolverChoice, IntegratorsWithoutASolverTakeTheAutomaticChoice) {
 // ---- Every solver through every integrator ----
 
 /// The solvers under test, each against KLU: one list, for every method.
-constexpr std::array<LinearSolverKind, 3> kSolvers = {LinearSolverKind::klu, LinearSolverKind::cholmod,
-                                                      LinearSolverKind::automatic};
+constexpr std::array<LinearSolverKind, 4> kSolvers = {LinearSolverKind::klu, LinearSolverKind::cholmod,
+                                                      LinearSolverKind::pcg, LinearSolverKind::automatic};
 
 enum class Method { implicit_euler, generalized_alpha, ida, arkode, static_solve };
 constexpr std::array<Method, 5> kMethods = {Method::implicit_euler, Method::generalized_alpha, Method::ida,
@@ -82,6 +100,21 @@ std::string method_name(Method m) {
 // Tolerances of the runs, which the bounds below are tied to.
 constexpr double kNewtonTol = 1e-8;             // fixed-step and static Newton
 constexpr double kRtol = 1e-6, kAtol = 1e-9;    // IDA and ARKODE
+TEST(SolverChoice, LargeMeshesGiveIdaAndArkodePcgAndTheFixedStepSchemesCholmod) {
+  // 15 x 10 x 5 cells of P2 tets clamped at x = 0: 20,790 free DOFs.
+  const Model model = make_model(box_mesh(Vec3(1.5, 1.0, 0.5), {15, 10, 5}), 2,
+                                 material(MaterialSpec::Model::corotational, 1e6), {wall()});
+  MechanicalSystem system(model, corotational_exact(), gravity(model));
+  ASSERT_GE(system.size(), kPcgMinDofs);
+  for (const auto& [o, expected] :
+       {std::pair{IntegratorOptions{IdaOptions{}}, "pcg"}, {IntegratorOptions{ArkodeOptions{}}, "pcg"},
+        {IntegratorOptions{ImplicitEulerOptions{}}, "cholmod"}, {IntegratorOptions{GeneralizedAlphaOptions{}}, "cholmod"}}) {
+    const auto integrator = make_integrator(o, system);
+    SCOPED_TRACE(integrator->method());
+    EXPECT_EQ(integrator->linear_solver()->name().rfind(expected, 0), 0u) << integrator->linear_solver()->name();
+  }
+}
+
 constexpr double kEnd = 0.02;                   // s of falling (dt = 1e-3)
 
 /// The bar: 1 x 0.2 x 0.2 m, 8 x 2 x 2 cells (1,200 free DOFs), E = 1e6

@@ -91,6 +91,12 @@ StaticOptions static_options(const IntegratorSpec& spec) {
   return o;
 }
 
+namespace {
+bool adaptive_steps(const IntegratorSpec& spec) {
+  return spec.method == IntegratorSpec::Method::ida || spec.method == IntegratorSpec::Method::arkode;
+}
+}  // namespace
+
 IterativeSolveOptions iterative_options(const IntegratorSpec& spec) {
   IterativeSolveOptions o;
   switch (spec.preconditioner) {
@@ -112,18 +118,16 @@ IterativeSolveOptions iterative_options(const IntegratorSpec& spec) {
   // The linear tolerance from the nonlinear one (README, "Iterative
   // solvers"): the Newton schemes test ||g|| <= tol ||g0||, and a linear
   // residual of 1e-2 tol ||g_k|| <= 1e-2 tol ||g0|| stays two orders below
-  // that threshold; SUNDIALS' matrix-based Newton assumes exact solves and
-  // gives no tolerance, so the condensed system is solved to 1e-3 rtol,
-  // well inside the error test's weights rtol |y| + atol.
-  const bool adaptive = spec.method == IntegratorSpec::Method::ida || spec.method == IntegratorSpec::Method::arkode;
-  o.rtol = adaptive ? 1e-3 * spec.rtol : 1e-2 * spec.tol;
+  // that threshold; IDA and ARKODE: kAdaptiveLinearTolerance rtol.
+  o.rtol = adaptive_steps(spec) ? kAdaptiveLinearTolerance * spec.rtol : 1e-2 * spec.tol;
   return o;
 }
 
 std::unique_ptr<LinearSolver> linear_solver(const IntegratorSpec& spec, int dofs, bool symmetric) {
   switch (spec.linear_solver) {
     case IntegratorSpec::LinearSolver::automatic:
-      return make_linear_solver(LinearSolverKind::automatic, dofs, symmetric);
+      return make_linear_solver(LinearSolverKind::automatic, dofs, symmetric, adaptive_steps(spec), KluOrdering::amd,
+                                iterative_options(spec));
     case IntegratorSpec::LinearSolver::klu: return make_klu_solver();
     case IntegratorSpec::LinearSolver::cholmod: return make_cholmod_solver();
     case IntegratorSpec::LinearSolver::pcg: {

@@ -71,8 +71,14 @@ void check(HYPRE_Int flag, const char* what) {
 }
 
 bool g_we_initialised_mpi = false;
+/// Set when hypre and MPI have been finalised at exit: a preconditioner
+/// destroyed after that (one held by a static object) must not call them
+/// (OpenMPI aborts a process that frees a communicator after
+/// MPI_Finalize); the process is ending, so its memory goes with it.
+bool g_finalised = false;
 
 void finalise_at_exit() {
+  g_finalised = true;
   HYPRE_Finalize();
   int finalised = 0;
   MPI_Finalized(&finalised);
@@ -111,7 +117,7 @@ struct Vector {
     par = static_cast<HYPRE_ParVector>(object);
   }
   ~Vector() {
-    if (ij) HYPRE_IJVectorDestroy(ij);
+    if (ij && !g_finalised) HYPRE_IJVectorDestroy(ij);
   }
   Vector(const Vector&) = delete;
   Vector& operator=(const Vector&) = delete;
@@ -142,6 +148,7 @@ struct AmgPreconditioner::Impl {
   ~Impl() { release(); }
 
   void release() {
+    if (g_finalised) return;  // see g_finalised
     if (amg) HYPRE_BoomerAMGDestroy(amg);
     amg = nullptr;
     if (matrix) HYPRE_IJMatrixDestroy(matrix);
