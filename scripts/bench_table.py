@@ -137,7 +137,7 @@ def solver_tables(m):
     lines += ["", "Ratios (same run):", ""]
 
     def phase(p, s, tets):
-        e = m.get("%s/%s/tets:%d" % (p, s, tets))
+        e = m.get("%s/%s/tets:%d" % (p, s, tets) if s else "%s/tets:%d" % (p, tets))
         return e["seconds"] if e else None
 
     for tets in meshes:
@@ -146,13 +146,18 @@ def solver_tables(m):
             target = " (target >= 20x)" if tets == 4200 else ""
             lines.append("- `klu` / `cholmod` per factorization at %s tets: %.1fx%s" % (fmt_count(tets), klu / chol, target))
     big = max(meshes) if meshes else None
-    if big and phase("factor", "pcg", big) is not None and phase("factor", "cholmod", big):
-        chol = phase("factor", "cholmod", big)
-        setup, solve = phase("factor", "pcg", big), phase("solve", "pcg", big) or 0.0
-        lines.append("- `cholmod` factorization / `pcg` solve at %s tets: %.1fx (pcg solve %s; target >= 8x and < 1.5 s)"
-                     % (fmt_count(big), chol / solve if solve else float("inf"), fmt_time(solve)))
-        lines.append("- `cholmod` factorization / (`pcg` setup + solve) at %s tets: %.1fx (%s)"
-                     % (fmt_count(big), chol / (setup + solve), fmt_time(setup + solve)))
+    chol = phase("factor", "cholmod", big) if big else None
+    for s in (s for s in solvers if s.startswith("pcg") and chol):
+        setup, solve = phase("factor", s, big), phase("solve", s, big)
+        if setup is None or solve is None:
+            continue
+        # A Newton iteration with the preconditioner reused: one solve, one
+        # residual (forces) and the rest; the setup is paid once per run.
+        forces, rest = phase("forces", "", big) or 0.0, phase("rest", "", big) or 0.0
+        iteration = solve + forces + rest
+        lines.append("- `cholmod` factorization / `%s` Newton iteration (solve + forces + rest, preconditioner "
+                     "reused) at %s tets: %.1fx (%s per iteration, setup %s once; target >= 8x and < 1.5 s)"
+                     % (s, fmt_count(big), chol / iteration, fmt_time(iteration), fmt_time(setup)))
     for tets, fr, tr in rates:
         if fr:
             lines.append("- element loops at %s tets: %s force evaluations/s, %s force + Hessian evaluations/s "
