@@ -18,6 +18,7 @@
 #include <bbfem/integrators/ida_integrator.hpp>
 #include <bbfem/integrators/implicit_euler.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
+#include <bbfem/linalg/solver_choice.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
 #include <bbfem/util/error.hpp>
 
@@ -304,6 +305,55 @@ TEST(IterativeSolver, AnAmgSolverAliveAtExitLetsTheProcessEndCleanly) {
   Eigen::VectorXd x = box.load();
   held->solve(x);
   EXPECT_GT(held->stats().factorizations, 0);
+}
+
+TEST(SwitchingSolver, StaysIterativeWhileSolvesAreCheapAndHandsOverToCholmodWhenNot) {
+  const Box box(16);
+  const Eigen::VectorXd b = box.load();
+  IterativeSolveOptions o;
+  o.preconditioner = Preconditioner::jacobi;
+  o.rtol = 1e-10;
+  // A mass-dominated matrix takes tens of Jacobi-CG iterations: no switch.
+  const CscMatrix A = box.effective(1e-4);
+  auto cheap = make_switching_solver(o, 200);
+  cheap->analyze(A, matrix_properties(box.model, true));
+  cheap->factor(A);
+  Eigen::VectorXd x = b;
+  cheap->solve(x);
+  EXPECT_TRUE(cheap->is_iterative());
+  EXPECT_LE(cheap->stats().last_iterations, 200);
+  EXPECT_EQ(cheap->name().rfind("pcg", 0), 0u) << cheap->name();
+  EXPECT_LT(relative(x, klu_solution(A, b)), 1e-7);
+
+  // K alone takes hundreds: the first solve (still pcg's, to its
+  // tolerance) switches, and CHOLMOD serves every solve after it.
+  auto dear = make_switching_solver(o, 20);
+  dear->analyze(box.K, matrix_properties(box.model, true));
+  dear->factor(box.K);
+  Eigen::VectorXd y = b;
+  dear->solve(y);
+  const Eigen::VectorXd y_klu = klu_solution(box.K, b);
+  EXPECT_LT(relative(y, y_klu), 1e-5);
+  EXPECT_FALSE(dear->is_iterative());
+  EXPECT_EQ(dear->name().rfind("cholmod", 0), 0u) << dear->name();
+  EXPECT_NE(dear->name().find("after pcg"), std::string::npos) << dear->name();
+  const long iterations = dear->stats().iterations;
+  EXPECT_GT(iterations, 20);
+  Eigen::VectorXd z = b;
+  dear->solve(z);
+  EXPECT_LT(relative(z, y_klu), 1e-10);
+  dear->factor(box.K);
+  z = b;
+  dear->solve(z);
+  EXPECT_LT(relative(z, y_klu), 1e-10);
+  const LinearSolverStats& st = dear->stats();
+  EXPECT_EQ(st.iterations, iterations);  // no CG after the switch
+  EXPECT_EQ(st.solves, 3);
+  EXPECT_EQ(st.factorizations, 3);  // one preconditioner setup, two Cholesky factorizations
+  EXPECT_EQ(st.preconditioner, "jacobi");
+  EXPECT_GT(st.factor_nonzeros, 0);
+  EXPECT_EQ(dear->another()->name().rfind("pcg", 0), 0u);
+  EXPECT_THROW(make_switching_solver(o, 0), InputError);
 }
 
 TEST(IterativeSolver, RigidModesAndComponentsOfAPartiallyClampedModel) {

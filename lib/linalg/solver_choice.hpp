@@ -6,7 +6,10 @@
 //   not symmetric (the paper force's tangent)          -> KLU (an LU;
 //                                                         Cholesky does not apply)
 //   symmetric, fewer than kCholmodMinDofs DOFs         -> KLU
-//   symmetric, IDA / ARKODE, kPcgMinDofs DOFs or more  -> pcg (Jacobi)
+//   symmetric, IDA / ARKODE, kPcgMinDofs DOFs or more  -> pcg (Jacobi), then
+//                                                         CHOLMOD if a solve
+//                                                         needs too many
+//                                                         iterations
 //   symmetric, otherwise                               -> CHOLMOD
 //
 // KLU against CHOLMOD comes from bench/bench_solver_choice (README, the
@@ -29,6 +32,15 @@
 // The fixed-step schemes take the user's step, which may leave K far above
 // the mass (iterations in the hundreds), and the static solve has K alone:
 // both stay with CHOLMOD.
+//
+// How much mass the adaptive steps leave depends on the step against the
+// time a wave takes to cross an element (gamma c / h), which no DOF count
+// tells: the 23,557-tet elephant (112,737 DOFs, elements of 2 cm) needed
+// 160 CG iterations per solve and ran 1.2x slower with pcg than with
+// CHOLMOD, while the boxes (elements of 10 cm) needed tens. So the
+// automatic pcg watches itself: a Newton solve that needs more than
+// kPcgMaxAutoIterations iterations switches the rest of the run to CHOLMOD
+// (make_switching_solver).
 #pragma once
 
 #include <bbfem/linalg/linear_solver.hpp>
@@ -47,6 +59,12 @@ constexpr int kCholmodMinDofs = 1000;
 /// The DOF count from which choose_linear_solver sends the symmetric Newton
 /// matrices of error-controlled steps (IDA, ARKODE) to pcg.
 constexpr int kPcgMinDofs = 20000;
+
+/// Iterations of one solve above which the automatic pcg hands the run to
+/// CHOLMOD: the break-even measured on whole runs (see the file comment;
+/// 160 iterations per solve lost 1.2x on the elephant, 162 tied on the
+/// steel box, tens won 2-5x).
+constexpr int kPcgMaxAutoIterations = 100;
 
 /// The relative residual of pcg's solves inside IDA and ARKODE, times their
 /// rtol: SUNDIALS' matrix-based Newton assumes exact solves and passes no
@@ -67,11 +85,22 @@ LinearSolverKind choose_linear_solver(int dofs, bool symmetric, bool adaptive_st
 IterativeSolveOptions adaptive_iterative_options(double rtol);
 
 /// A solver of `kind`, automatic resolved by choose_linear_solver(dofs,
-/// symmetric, adaptive_steps); KLU takes `ordering`, pcg `iterative`.
+/// symmetric, adaptive_steps) (its pcg is make_switching_solver); KLU
+/// takes `ordering`, pcg `iterative`.
 std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind, int dofs, bool symmetric,
                                                  bool adaptive_steps = false,
                                                  KluOrdering ordering = KluOrdering::amd,
                                                  const IterativeSolveOptions& iterative = {});
+
+/// The automatic pcg: pcg with `iterative` until a solve needs more than
+/// `max_iterations` iterations, then CHOLMOD (analysed and factored at once
+/// on the matrix of the last factor(), and every factor() after) for the
+/// rest of its life. name() says which ran ("cholmod (supernodal) after
+/// pcg (...)" once switched), stats() sums both (iterations and the
+/// preconditioner are pcg's, the factor and accuracy figures CHOLMOD's);
+/// another() is a plain pcg (the mass matrix: well conditioned).
+std::unique_ptr<LinearSolver> make_switching_solver(const IterativeSolveOptions& iterative,
+                                                    int max_iterations = kPcgMaxAutoIterations);
 
 /// "auto", "klu", "cholmod" or "pcg": the scene file's names.
 std::string linear_solver_name(LinearSolverKind kind);
