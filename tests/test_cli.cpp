@@ -146,6 +146,26 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
   return rows;
 }
 
+/// Two runs' probes.csv side by side: the largest displacement component of
+/// the first and the largest difference between the two, over every row.
+struct ProbeComparison {
+  std::size_t rows = 0;  // of the first; 0 when the files have different row counts
+  double scale = 0, diff = 0;
+};
+
+ProbeComparison compare_probes(const fs::path& a_csv, const fs::path& b_csv) {
+  const auto a = csv_rows(slurp(a_csv)), b = csv_rows(slurp(b_csv));
+  ProbeComparison c;
+  if (a.size() != b.size()) return c;
+  c.rows = a.size();
+  for (std::size_t row = 0; row < a.size(); ++row)
+    for (std::size_t col = 2; col < 5; ++col) {
+      c.scale = std::max(c.scale, std::abs(std::stod(a[row][col])));
+      c.diff = std::max(c.diff, std::abs(std::stod(a[row][col]) - std::stod(b[row][col])));
+    }
+  return c;
+}
+
 TEST_F(Cli, InvertedCubeRecoversWithFramesAndCsvs) {
   const Result r = bbfem("run '" + kScenes + "inverted_cube.json' --out out");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -419,17 +439,10 @@ TEST_F(Cli, CholmodRunMatchesKluWithinTheTolerance) {
   ASSERT_EQ(klu.status, 0) << klu.err;
   const Result cholmod = bbfem("run scene.json --out cholmod --set integrator.linear_solver=cholmod");
   ASSERT_EQ(cholmod.status, 0) << cholmod.err;
-  const auto a = csv_rows(slurp(dir_ / "klu/probes.csv")), b = csv_rows(slurp(dir_ / "cholmod/probes.csv"));
-  ASSERT_EQ(a.size(), 11u);
-  ASSERT_EQ(b.size(), a.size());
-  double scale = 0, diff = 0;
-  for (std::size_t row = 0; row < a.size(); ++row)
-    for (std::size_t c = 2; c < 5; ++c) {
-      scale = std::max(scale, std::abs(std::stod(a[row][c])));
-      diff = std::max(diff, std::abs(std::stod(a[row][c]) - std::stod(b[row][c])));
-    }
-  EXPECT_GT(scale, 1e-2);  // it does sag (measured 0.2 m)
-  EXPECT_LT(diff, 1e-6 * scale);  // rtol; measured 1.4e-10
+  const ProbeComparison c = compare_probes(dir_ / "klu/probes.csv", dir_ / "cholmod/probes.csv");
+  ASSERT_EQ(c.rows, 11u);
+  EXPECT_GT(c.scale, 1e-2);  // it does sag (measured 0.2 m)
+  EXPECT_LT(c.diff, 1e-6 * c.scale);  // rtol; measured 1.4e-10
   const auto stats = nlohmann::json::parse(slurp(dir_ / "cholmod/stats.json"));
   EXPECT_EQ(stats["settings"]["linear_solver"], "cholmod");
   EXPECT_EQ(stats["settings"]["linear_solver_choice"], "given");
@@ -471,18 +484,11 @@ TEST_F(Cli, PcgRunMatchesKluWithinTheTolerance) {
     ASSERT_EQ(klu.status, 0) << klu.err;
     const Result pcg = bbfem("run scene.json --out pcg --set integrator.linear_solver=pcg");
     ASSERT_EQ(pcg.status, 0) << pcg.err;
-    const auto a = csv_rows(slurp(dir_ / "klu/probes.csv")), b = csv_rows(slurp(dir_ / "pcg/probes.csv"));
-    ASSERT_EQ(a.size(), 11u);
-    ASSERT_EQ(b.size(), a.size());
-    double scale = 0, diff = 0;
-    for (std::size_t row = 0; row < a.size(); ++row)
-      for (std::size_t c = 2; c < 5; ++c) {
-        scale = std::max(scale, std::abs(std::stod(a[row][c])));
-        diff = std::max(diff, std::abs(std::stod(a[row][c]) - std::stod(b[row][c])));
-      }
-    std::printf("pcg vs klu: probes %.2e apart, scale %.3f\n", diff, scale);
-    EXPECT_GT(scale, 1e-2);
-    EXPECT_LT(diff, 1e-6 * scale);
+    const ProbeComparison c = compare_probes(dir_ / "klu/probes.csv", dir_ / "pcg/probes.csv");
+    ASSERT_EQ(c.rows, 11u);
+    std::printf("pcg vs klu: probes %.2e apart, scale %.3f\n", c.diff, c.scale);
+    EXPECT_GT(c.scale, 1e-2);
+    EXPECT_LT(c.diff, 1e-6 * c.scale);
     const auto stats = nlohmann::json::parse(slurp(dir_ / "pcg/stats.json"));
     EXPECT_EQ(stats["settings"]["linear_solver"], "pcg");
     EXPECT_EQ(stats["linear_solver"]["name"].get<std::string>().rfind("pcg", 0), 0u);
