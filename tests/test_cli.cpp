@@ -464,6 +464,12 @@ TEST_F(Cli, CholmodRunMatchesKluWithinTheTolerance) {
   EXPECT_EQ(stats["linear_solver"]["name"], "cholmod (supernodal)");
   EXPECT_GT(stats["linear_solver"]["factorizations"].get<int>(), 0);
   EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
+  // The block DESIGN.md promises: name, factorizations, seconds_factorization,
+  // solves, seconds_solve, iterations, fallbacks.
+  for (const char* key : {"seconds_factorization", "seconds_solve", "solves", "iterations"})
+    EXPECT_TRUE(stats["linear_solver"].contains(key)) << key;
+  EXPECT_GT(stats["linear_solver"]["seconds_factorization"].get<double>(), 0);
+  EXPECT_GT(stats["linear_solver"]["solves"].get<int>(), 0);
 }
 
 TEST_F(Cli, PcgRunMatchesKluWithinTheTolerance) {
@@ -495,6 +501,12 @@ TEST_F(Cli, PcgRunMatchesKluWithinTheTolerance) {
     EXPECT_GT(stats["linear_solver"]["iterations"].get<long>(), 0);
     EXPECT_EQ(stats["linear_solver"]["preconditioner"], "jacobi");  // auto, for a time integrator
     EXPECT_TRUE(stats["linear_solver"].contains("fallbacks"));
+  // The block DESIGN.md promises: name, factorizations, seconds_factorization,
+  // solves, seconds_solve, iterations, fallbacks.
+  for (const char* key : {"seconds_factorization", "seconds_solve", "solves", "iterations"})
+    EXPECT_TRUE(stats["linear_solver"].contains(key)) << key;
+  EXPECT_GT(stats["linear_solver"]["seconds_factorization"].get<double>(), 0);
+  EXPECT_GT(stats["linear_solver"]["solves"].get<int>(), 0);
   }
   const char* chosen = bbfem::amg_available() ? "amg" : "ic";
   const Result given = bbfem(std::string("run scene.json --out given --set integrator.linear_solver=pcg") +

@@ -40,6 +40,9 @@ inline nlohmann::json linear_solver_stats(const LinearSolver& solver) {
           {"refactorizations", s.refactorizations},
           {"solves", s.solves},
           {"iterations", s.iterations},
+          {"seconds_analysis", s.seconds_analysis},
+          {"seconds_factorization", s.seconds_factorization},
+          {"seconds_solve", s.seconds_solve},
           {"factor_nonzeros", s.factor_nonzeros},
           {"fallbacks", s.fallbacks},
           {"rcond", s.rcond},
@@ -51,7 +54,7 @@ inline nlohmann::json linear_solver_stats(const LinearSolver& solver) {
           {"condition_estimates", s.condition_estimates},
           {"forward_error_bound", forward_error_bound(s)},
           {"seconds_checks", s.seconds_checks}};
-  if (solver.is_iterative()) j["preconditioner"] = s.preconditioner;
+  if (!s.preconditioner.empty()) j["preconditioner"] = s.preconditioner;  // pcg's, also after auto's hand-over
   return j;
 }
 
