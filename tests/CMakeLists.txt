@@ -5,8 +5,11 @@ foreach(src ${BBFEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE bbfem::integrators bbfem::scene bbfem::meshing GTest::gtest_main)
-  if(name STREQUAL "test_cli")
+  if(name MATCHES "^test_cli")
     target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)  # reads stats.json
+    if(TARGET bbfem_cli)
+      add_dependencies(${name} bbfem_cli)  # scene-level tests run the bbfem program itself
+    endif()
   endif()
   target_compile_definitions(${name} PRIVATE
     BBFEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -14,11 +17,6 @@ foreach(src ${BBFEM_TEST_SOURCES})
     BBFEM_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
-
-# Scene-level tests run the bbfem program itself.
-if(TARGET bbfem_cli AND TARGET test_cli)
-  add_dependencies(test_cli bbfem_cli)
-endif()
 
 # The fuzz targets, built with clang and the sanitizers, replay their
 # corpora. They are a nested clang project (libFuzzer needs clang, the rest of
