@@ -4,6 +4,7 @@ add_executable(bbfem_cli
   bbfem/scene_setup.cpp
   bbfem/run_static.cpp
   bbfem/run_dynamic.cpp
+  bbfem/run_control.cpp
   bbfem/integrator_setup.cpp
   bbfem/divergence_check.cpp
   bbfem/compare.cpp

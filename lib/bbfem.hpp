@@ -28,6 +28,7 @@
 #include <bbfem/fem/probe.hpp>
 #include <bbfem/fem/static_solver.hpp>
 #include <bbfem/io/atomic_file.hpp>
+#include <bbfem/io/checkpoint.hpp>
 #include <bbfem/io/vtu_writer.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/linalg/newton.hpp>
@@ -39,5 +40,6 @@
 #include <bbfem/mesh/mesh_quality.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
 #include <bbfem/util/error.hpp>
+#include <bbfem/util/fnv1a.hpp>
 #include <bbfem/util/parallel.hpp>
 #include <bbfem/util/timer.hpp>

@@ -39,6 +39,15 @@ class DivergenceCheck {
   /// e.t fails a check. u and v hold 3 entries per control point.
   void check(const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full, const EnergyRow& e);
 
+  /// The references a checkpoint keeps (total(0) and the largest E_ref so
+  /// far) and their restoration on resume.
+  double total0() const { return total0_; }
+  double reference() const { return reference_; }
+  void restore(double total0, double reference) {
+    total0_ = total0;
+    reference_ = reference;
+  }
+
  private:
   const Model& model_;
   bool energy_;

@@ -1,6 +1,7 @@
 // bbfem: quadratic Bernstein–Bézier tetrahedral FEM from the command line.
 //
 //   bbfem run SCENE.json [--out DIR] [--set key.path=value ...]
+//             [--checkpoint-every T] [--resume [DIR]]
 //   bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]
 //   bbfem mesh SURFACE --out MESH [--cell-size h ...]   (CGAL Mesh_3)
 //   bbfem info MESH|SURFACE
@@ -15,7 +16,9 @@
 #include <bbfem/scene/scene.hpp>
 #include "scene_setup.hpp"
 
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -25,6 +28,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: bbfem run SCENE.json [--out DIR] [--set key.path=value ...]\n"
+    "                 [--checkpoint-every T] [--resume [DIR]]\n"
     "       bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]\n"
     "       bbfem help\n";
 
@@ -34,6 +38,7 @@ std::string usage() { return std::string(kUsage) + bbfem::cli::kMeshUsage; }
 int scene_command(const std::string& command, const std::vector<std::string>& args) {
   std::string scene_path, out_dir = "out";
   std::vector<std::string> overrides;
+  bbfem::cli::RunControl control;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> const std::string& {
@@ -42,6 +47,20 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
     };
     if (a == "--out") out_dir = value();
     else if (a == "--set") overrides.push_back(value());
+    else if (command == "run" && a == "--checkpoint-every") {
+      const std::string& text = value();
+      char* end = nullptr;
+      control.checkpoint_every = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || *end != '\0' || !std::isfinite(control.checkpoint_every) ||
+          !(control.checkpoint_every > 0))
+        throw std::runtime_error("bbfem run: --checkpoint-every: expected simulated seconds > 0, got '" + text + "'");
+    } else if (command == "run" && a == "--resume") {
+      control.resume = true;
+      // `--resume DIR`: the output folder to continue (a folder, not the scene).
+      std::error_code ec;
+      if (i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0 && std::filesystem::is_directory(args[i + 1], ec))
+        out_dir = args[++i];
+    }
     else if (a.rfind("--", 0) == 0) throw std::runtime_error("bbfem " + command + ": unknown option " + a);
     else if (scene_path.empty()) scene_path = a;
     else throw std::runtime_error("bbfem " + command + ": more than one scene file given ('" + a + "')");
@@ -51,10 +70,14 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
   bbfem::check_supported(scene);
   if (command == "compare" && scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve)
     throw std::runtime_error(scene.source + ": integrator.method: compare needs a time-dependent scene, not 'static'");
+  if ((control.resume || control.checkpoint_every > 0) &&
+      scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve)
+    throw std::runtime_error(scene.source + ": integrator.method: --checkpoint-every and --resume need a " +
+                             "time-dependent scene, not 'static'");
   const bbfem::cli::Problem problem = bbfem::cli::set_up(scene, out_dir);
   if (command == "compare") bbfem::cli::run_compare(problem, out_dir);
   else if (scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve) bbfem::cli::run_static(problem, out_dir);
-  else bbfem::cli::run_dynamic(problem, out_dir);
+  else return bbfem::cli::run_dynamic(problem, out_dir, control);
   return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "run_dynamic.hpp"
 
 #include <bbfem/io/atomic_file.hpp>
+#include <bbfem/io/checkpoint.hpp>
 #include "divergence_check.hpp"
 #include "integrator_setup.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
@@ -9,6 +10,7 @@
 #include <bbfem/util/timer.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -44,21 +46,36 @@ class Progress {
 /// their potential and work are exact dot products with u; the dissipated
 /// energy is the stepper's own integral over its steps.
 EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, const TimeIntegrator& integrator,
-                   const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free, const Eigen::VectorXd& u_full) {
+                   double dissipated_before, const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free,
+                   const Eigen::VectorXd& u_full) {
   EnergyRow e;
   e.t = t;
   e.kinetic = system.kinetic_energy(v_free);
   e.elastic = system.elastic_energy(u_free);
   if (p.gravity_force.size()) e.gravity = 0.0 - p.gravity_force.dot(u_full);  // 0, not -0, at rest
   if (p.traction_force.size()) e.external_work = p.traction_force.dot(u_full);
-  e.dissipated = integrator.dissipated();
+  e.dissipated = dissipated_before + integrator.dissipated();
   return e;
+}
+
+/// a + b, entry by entry over b's numeric entries (a's others kept).
+nlohmann::json add_numbers(nlohmann::json a, const nlohmann::json& b) {
+  for (auto it = b.begin(); it != b.end(); ++it)
+    if (it->is_number() && a.contains(it.key()) && a[it.key()].is_number()) {
+      if (it->is_number_integer() && a[it.key()].is_number_integer())
+        a[it.key()] = a[it.key()].get<long long>() + it->get<long long>();
+      else
+        a[it.key()] = a[it.key()].get<double>() + it->get<double>();
+    }
+  return a;
 }
 
 }  // namespace
 
-void run_dynamic(const Problem& problem, const std::string& out_dir) {
+int run_dynamic(const Problem& problem, const std::string& out_dir, const RunControl& control) {
+  install_interrupt_handlers();
   Timer total;
+  double seconds_checkpoints = 0;
   const Scene& scene = problem.scene;
   const Model& model = *problem.model;
   MechanicalSystem system(problem.model, mechanical_options(scene), external_load(problem));
@@ -72,68 +89,105 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
     throw InputError(scene.source + ": " + e.what(), scene.source);
   }
 
+  // A checkpoint belongs to the scene (its JSON without `output`) and the mesh.
+  const std::uint64_t scene_fp = fnv1a64(scene.canonical.data(), scene.canonical.size());
+  const std::uint64_t mesh_fp = mesh_fingerprint(model.mesh);
+  Checkpoint resumed;
+  std::string resumed_path;
+  if (control.resume) {
+    // Chosen before anything in the folder changes: none valid, nothing cut.
+    const auto accept = [&](const Checkpoint& c) -> std::string {
+      if (c.u.size() != model.num_free()) return "its state has another size";
+      const auto m = c.texts.find("method");
+      if (m == c.texts.end() || m->second != stepper->method())
+        return "it was written by another integrator (" + (m == c.texts.end() ? std::string("none") : m->second) +
+               ")";
+      return OutputFolder::check_resumable(out_dir, c, true);
+    };
+    resumed = newest_valid_checkpoint(out_dir, scene_fp, mesh_fp, accept, std::cerr, resumed_path);
+  }
+  const bool resuming = control.resume;
+
   State state{0.0, problem.u0, problem.v0};
+  if (resuming) {
+    state = State{resumed.t, resumed.u, resumed.v};
+    stepper->restore_private_state(resumed.private_state);  // continue, not start afresh
+  }
   const Eigen::VectorXd& u = state.u;
   const Eigen::VectorXd& v = state.v;
-  OutputFolder out(out_dir, problem);
-  std::string solver_rows = "t,steps,newton_iterations,last_step,svd_fallbacks,inverted,step_cuts,order\n";
+  OutputFolder out(out_dir, problem, true, resuming ? &resumed : nullptr);
+  if (!resuming) remove_checkpoints(out_dir);  // a former run's: they do not match these files
+  // What the sessions before this one counted (zero for a fresh run).
+  nlohmann::json counters_before = nlohmann::json::object(), seconds_before = nlohmann::json::object();
+  for (const auto& [k, x] : resumed.integers)
+    if (k.rfind("counters.", 0) == 0) counters_before[k.substr(9)] = x;
+  for (const auto& [k, x] : resumed.reals)
+    if (k.rfind("seconds.", 0) == 0) seconds_before[k.substr(8)] = x;
+  const auto real_or = [&](const char* key, double fallback) {
+    const auto it = resumed.reals.find(key);
+    return it == resumed.reals.end() ? fallback : it->second;
+  };
+  const auto integer_or = [&](const char* key, long long fallback) {
+    const auto it = resumed.integers.find(key);
+    return it == resumed.integers.end() ? fallback : it->second;
+  };
+  const double dissipated_before = real_or("dissipated", 0.0);
+  const long long sessions = integer_or("sessions", 0) + 1;
+  const auto before = [&](const char* counter) -> long {
+    return counters_before.contains(counter) ? counters_before[counter].get<long>() : 0;
+  };
   DivergenceCheck divergence(model, !system.has_damping());
+  if (resuming) divergence.restore(real_or("divergence.total0", 0.0), real_or("divergence.reference", 0.0));
   // Records the output time t, then checks the state for divergence (after
   // t = 0): the row of a diverged state is kept, whole, to show it.
   auto record = [&](double t) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
-    const EnergyRow energy = energies(t, problem, system, *stepper, u, v, u_full);
+    const EnergyRow energy = energies(t, problem, system, *stepper, dissipated_before, u, v, u_full);
     out.record(t, u_full, v_full, energy, system.momentum(u, v));
     const IntegratorSummary st = stepper->summary();
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);
     const long inverted = std::count_if(det.begin(), det.end(), [](double d) { return d <= 0; });
     char row[200];
-    std::snprintf(row, sizeof row, "%.17g,%ld,%ld,%.17g,%d,%ld,%ld,%d\n", t, st.steps, st.newton_iterations,
-                  st.last_step, mc.last_svd_fallbacks, inverted, st.step_cuts, st.last_order);
-    solver_rows += row;
+    std::snprintf(row, sizeof row, "%.17g,%ld,%ld,%.17g,%d,%ld,%ld,%d\n", t, before("steps") + st.steps,
+                  before("newton_iterations") + st.newton_iterations, st.last_step, mc.last_svd_fallbacks, inverted,
+                  before("step_cuts") + st.step_cuts, st.last_order);
+    out.record_solver_row(row);
     if (t == 0) divergence.start(energy);
     else divergence.check(u_full, v_full, energy);
   };
-  record(0.0);
+  if (!resuming) record(0.0);
 
-  Progress progress;
-  const double end = scene.time.end;
-  std::string failure;
-  try {
-    for (double t_out : output_times(0.0, scene.time.end, scene.time.output_every)) {
-      stepper->step_to(state, t_out);
-      record(t_out);
-      out.flush();
-      progress.update(t_out, end, stepper->summary().steps);
-    }
-  } catch (const std::exception& e) {
-    failure = e.what();  // keep what was computed, then report
-  }
-  out.flush();
-  write_file_atomically(out_dir + "/solver.csv", solver_rows);
-
-  const MechanicalCounters& mc = system.counters();
-  const IntegratorSummary st = stepper->summary();
-  nlohmann::json counters = zero_counters();
-  counters["steps"] = st.steps;
-  counters["residual_evaluations"] = mc.force_evaluations;
-  counters["newton_iterations"] = st.newton_iterations;
-  counters["jacobian_evaluations"] = st.jacobian_evaluations;
-  counters["linear_setups"] = st.linear_setups;
-  counters["error_test_failures"] = st.error_test_failures;
-  counters["convergence_failures"] = st.convergence_failures;
-  counters["rotation_updates"] = mc.rotation_updates;
-  counters["svd_fallbacks"] = mc.svd_fallbacks;
-  counters["step_cuts"] = st.step_cuts;
-  counters["singular_rotations"] = mc.singular_rotations;
-  counters["fallback_steps"] = st.fallback_steps;
-  // After the counters: its force evaluation is not the run's.
-  double residual_norm = std::numeric_limits<double>::quiet_NaN();  // null in stats.json
-  try {
-    residual_norm = stepper->residual_norm();
-  } catch (const std::exception&) {  // a state the forces cannot be evaluated at: no residual
-  }
+  // This session's counters (the whole run's: add counters_before).
+  const auto counters_now = [&]() {
+    const MechanicalCounters& mc = system.counters();
+    const IntegratorSummary st = stepper->summary();
+    nlohmann::json counters = zero_counters();
+    counters["steps"] = st.steps;
+    counters["residual_evaluations"] = mc.force_evaluations;
+    counters["newton_iterations"] = st.newton_iterations;
+    counters["jacobian_evaluations"] = st.jacobian_evaluations;
+    counters["linear_setups"] = st.linear_setups;
+    counters["error_test_failures"] = st.error_test_failures;
+    counters["convergence_failures"] = st.convergence_failures;
+    counters["rotation_updates"] = mc.rotation_updates;
+    counters["svd_fallbacks"] = mc.svd_fallbacks;
+    counters["step_cuts"] = st.step_cuts;
+    counters["singular_rotations"] = mc.singular_rotations;
+    counters["fallback_steps"] = st.fallback_steps;
+    return counters;
+  };
+  const auto seconds_now = [&]() {
+    const MechanicalCounters& mc = system.counters();
+    const IntegratorSummary st = stepper->summary();
+    return nlohmann::json{{"setup", problem.seconds_setup},
+                          {"assembly", mc.seconds_assembly},
+                          {"rotations", mc.seconds_forces},
+                          {"factorization", st.seconds_factorization},
+                          {"solve", st.seconds_solve},
+                          {"output", out.seconds()},
+                          {"total", problem.seconds_setup + total.seconds()}};
+  };
   nlohmann::json settings = integrator_settings(options, *stepper);
   settings["linear_solver_choice"] = linear_solver_choice(scene.integrator);
   settings["degree"] = model.degree();
@@ -143,29 +197,105 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
   if (scene.material.model == MaterialSpec::Model::corotational)
     settings["corotation"] = scene.material.corotation == MaterialSpec::Corotation::paper ? "paper" : "consistent";
   settings["inversion_threshold"] = scene.material.inversion_threshold;
+
+  // Checkpoints: at the first output time at or after each multiple of T.
+  const double every = control.checkpoint_every > 0 ? control.checkpoint_every : real_or("checkpoint_every", 0.0);
+  const auto next_multiple = [every](double t) { return (std::floor(t / every + 1e-9) + 1) * every; };
+  double next_checkpoint = every > 0 ? next_multiple(state.t) : 0;
+  long long checkpoint_number = integer_or("checkpoint_number", 0);
+  std::string last_checkpoint;
+  const auto write_checkpoint_now = [&](std::size_t next_output) {
+    Timer timer;
+    out.sync();  // the sizes the checkpoint records are on disk first
+    Checkpoint c;
+    c.scene_fingerprint = scene_fp;
+    c.mesh_fingerprint = mesh_fp;
+    c.t = state.t;
+    c.u = state.u;
+    c.v = state.v;
+    c.private_state = stepper->private_state();
+    c.integers["next_output"] = static_cast<long long>(next_output);
+    c.integers["checkpoint_number"] = ++checkpoint_number;
+    c.integers["sessions"] = sessions;
+    const nlohmann::json counters = add_numbers(counters_now(), counters_before);
+    for (auto it = counters.begin(); it != counters.end(); ++it) c.integers["counters." + it.key()] = it->get<long long>();
+    const nlohmann::json seconds = add_numbers(seconds_now(), seconds_before);
+    for (auto it = seconds.begin(); it != seconds.end(); ++it) c.reals["seconds." + it.key()] = it->get<double>();
+    c.reals["dissipated"] = dissipated_before + stepper->dissipated();
+    c.reals["checkpoint_every"] = every;
+    c.reals["divergence.total0"] = divergence.total0();
+    c.reals["divergence.reference"] = divergence.reference();
+    c.texts["method"] = stepper->method();
+    c.texts["settings"] = settings.dump();
+    out.save(c);
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(out_dir) / "checkpoints", ec);
+    last_checkpoint = checkpoint_path(out_dir, checkpoint_number);
+    write_checkpoint(last_checkpoint, c);
+    prune_checkpoints(out_dir);
+    seconds_checkpoints += timer.seconds();
+  };
+
+  Progress progress;
+  const double end = scene.time.end;
+  const std::vector<double> times = output_times(0.0, scene.time.end, scene.time.output_every);
+  std::size_t next = resuming ? static_cast<std::size_t>(integer_or("next_output", 0)) : 0;
+  std::string failure;
+  int interrupted = 0;
+  try {
+    for (; next < times.size(); ) {
+      const double t_out = times[next];
+      stepper->step_to(state, t_out);
+      record(t_out);
+      out.flush();
+      ++next;
+      progress.update(t_out, end, before("steps") + stepper->summary().steps);
+      const bool due = every > 0 && t_out >= next_checkpoint - 1e-9 * every;
+      if (due) next_checkpoint = next_multiple(t_out);
+      if (next < times.size() && (interrupted = interrupt_signal()) != 0) {
+        write_checkpoint_now(next);
+        break;
+      }
+      if (due) write_checkpoint_now(next);
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();  // keep what was computed, then report
+  }
+  out.flush();
+
+  const IntegratorSummary st = stepper->summary();
+  const nlohmann::json counters = add_numbers(counters_now(), counters_before);
+  // After the counters: its force evaluation is not the run's.
+  double residual_norm = std::numeric_limits<double>::quiet_NaN();  // null in stats.json
+  try {
+    residual_norm = stepper->residual_norm();
+  } catch (const std::exception&) {  // a state the forces cannot be evaluated at: no residual
+  }
   nlohmann::json stats = {
       {"method", stepper->method()},
       {"threads", max_threads()},
       {"settings", settings},
       {"mesh", mesh_stats(model)},
       {"counters", counters},
-      {"newton_iterations_per_step", st.steps ? double(st.newton_iterations) / st.steps : 0.0},
+      {"newton_iterations_per_step", counters["steps"].get<long>()
+                                         ? counters["newton_iterations"].get<double>() / counters["steps"].get<long>()
+                                         : 0.0},
       {"last_step", st.last_step},
       {"last_order", st.last_order},
       {"linear_solver", stepper->linear_solver() ? linear_solver_stats(*stepper->linear_solver())
                                                  : nlohmann::json{{"name", "SUNLinSol_KLU (2n x 2n)"}}},
-      {"seconds",
-       {{"setup", problem.seconds_setup},
-        {"assembly", mc.seconds_assembly},
-        {"rotations", mc.seconds_forces},
-        {"factorization", st.seconds_factorization},
-        {"solve", st.seconds_solve},
-        {"output", out.seconds()},
-        {"total", problem.seconds_setup + total.seconds()}}},
+      {"seconds", add_numbers(seconds_now(), seconds_before)},
       {"end_time", state.t},
       {"residual_norm", residual_norm},
-      {"completed", failure.empty()}};
+      {"completed", failure.empty() && interrupted == 0},
+      {"sessions", sessions}};
+  stats["seconds"]["checkpoints"] = seconds_checkpoints;
   if (!failure.empty()) stats["error"] = failure;
+  if (resuming) stats["resumed"] = {{"checkpoint", resumed_path}, {"t", resumed.t}};
+  if (interrupted) {
+    stats["interrupted"] = signal_name(interrupted);
+    stats["checkpoint"] = last_checkpoint;
+  }
   out.write_stats(stats);
   if (stepper->linear_solver()) warn_about_accuracy(*stepper->linear_solver(), std::cerr);
   if (!failure.empty()) {
@@ -176,9 +306,17 @@ void run_dynamic(const Problem& problem, const std::string& out_dir) {
       << out_dir;
     throw std::runtime_error(s.str());
   }
-  std::cout << stepper->method() << ": " << st.steps << " steps, " << st.newton_iterations
-            << " Newton iterations, " << mc.force_evaluations << " force evaluations, " << mc.svd_fallbacks
+  if (interrupted) {
+    std::cerr << "bbfem: interrupted by " << signal_name(interrupted) << " at t = " << state.t << "; checkpoint "
+              << last_checkpoint << "; continue with: bbfem run " << scene.source << " --out " << out_dir
+              << " --resume\n";
+    return kInterruptedStatus;
+  }
+  std::cout << stepper->method() << ": " << counters["steps"] << " steps, " << counters["newton_iterations"]
+            << " Newton iterations, " << counters["residual_evaluations"] << " force evaluations, "
+            << counters["svd_fallbacks"]
             << " SVD fallbacks, " << problem.seconds_setup + total.seconds() << " s -> " << out_dir << "\n";
+  return 0;
 }
 
 }  // namespace bbfem::cli

@@ -1,1 +1,1 @@
-target_sources(bbfem PRIVATE atomic_file.cpp vtu_writer.cpp)
+target_sources(bbfem PRIVATE atomic_file.cpp checkpoint.cpp vtu_writer.cpp)

@@ -103,15 +103,6 @@ TetMesh mesh_surface(const std::string& path, const SurfaceMeshOptions& options,
 #endif
 }
 
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= p[i];
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
-
 std::uint64_t surface_mesh_key(const std::string& path, const SurfaceMeshOptions& o) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the surface file");

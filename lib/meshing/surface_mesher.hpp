@@ -13,6 +13,8 @@
 //   "x.off: the surface self-intersects (12 pairs of faces)"
 #pragma once
 
+#include <bbfem/util/fnv1a.hpp>
+
 #include <bbfem/mesh/tet_mesh.hpp>
 
 #include <cstddef>
@@ -101,10 +103,6 @@ SurfaceInfo check_surface(const std::string& path);
 /// The same file, options and seed give the same mesh, bit for bit.
 TetMesh mesh_surface(const std::string& path, const SurfaceMeshOptions& options,
                      SurfaceMeshReport* report = nullptr);
-
-/// 64-bit FNV-1a, continuing from `hash` (the offset basis by default).
-std::uint64_t fnv1a64(const void* data, std::size_t size,
-                      std::uint64_t hash = 14695981039346656037ull);
 
 /// The cache key of a surface mesh: FNV-1a of the surface file's bytes and
 /// of the options (in a fixed text form, with a version tag of the mesher's

@@ -695,7 +695,10 @@ Scene parse_scene(const std::string& json_text, const std::string& source,
   // Checked before the overrides so that they never meet a non-object root.
   if (!root.is_object()) Where(source, "").fail("expected a JSON object at the top level, got " + describe(root));
   for (const std::string& o : overrides) apply_override(root, o);
-  return read_scene(root, source, base_dir);
+  Scene scene = read_scene(root, source, base_dir);
+  root.erase("output");  // output choices do not change the state a checkpoint holds
+  scene.canonical = root.dump();
+  return scene;
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

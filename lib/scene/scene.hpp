@@ -115,6 +115,9 @@ struct Scene {
   TimeSpec time;
   std::vector<ProbeSpec> probes;
   OutputSpec output;
+  /// The scene's JSON after the overrides, without `output`, dumped with
+  /// sorted keys: what a checkpoint's scene fingerprint is taken of.
+  std::string canonical;
 };
 
 /// Reads and validates a scene file. `overrides` are `key.path=value`
