@@ -74,6 +74,9 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
       scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve)
     throw std::runtime_error(scene.source + ": integrator.method: --checkpoint-every and --resume need a " +
                              "time-dependent scene, not 'static'");
+  // From here on SIGINT / SIGTERM stop a time-dependent run cleanly at its next output time.
+  if (command == "run" && scene.integrator.method != bbfem::IntegratorSpec::Method::static_solve)
+    bbfem::cli::install_interrupt_handlers();
   const bbfem::cli::Problem problem = bbfem::cli::set_up(scene, out_dir);
   if (command == "compare") bbfem::cli::run_compare(problem, out_dir);
   else if (scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve) bbfem::cli::run_static(problem, out_dir);

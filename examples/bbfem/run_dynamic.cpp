@@ -73,7 +73,7 @@ nlohmann::json add_numbers(nlohmann::json a, const nlohmann::json& b) {
 }  // namespace
 
 int run_dynamic(const Problem& problem, const std::string& out_dir, const RunControl& control) {
-  install_interrupt_handlers();
+  install_interrupt_handlers();  // (again: a library caller's run stops cleanly too)
   Timer total;
   double seconds_checkpoints = 0;
   const Scene& scene = problem.scene;
