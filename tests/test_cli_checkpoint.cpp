@@ -56,8 +56,9 @@ struct Result {
 };
 
 /// Runs `bbfem args...` in dir (fork + exec); when kill_after > 0, sends
-/// SIGTERM after that many seconds (if it is still running).
-Result bbfem(const fs::path& dir, const std::vector<std::string>& args, double kill_after = 0) {
+/// `signals` (one after the other, at once) after that many seconds.
+Result bbfem(const fs::path& dir, const std::vector<std::string>& args, double kill_after = 0,
+             const std::vector<int>& signals = {SIGTERM}) {
   const std::string err_path = (dir / "stderr.txt").string();
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = fork();
@@ -79,7 +80,7 @@ Result bbfem(const fs::path& dir, const std::vector<std::string>& args, double k
   if (pid < 0) return r;
   if (kill_after > 0) {
     std::this_thread::sleep_for(std::chrono::duration<double>(kill_after));
-    kill(pid, SIGTERM);
+    for (int signo : signals) kill(pid, signo);
   }
   int status = 0;
   waitpid(pid, &status, 0);
@@ -221,6 +222,18 @@ TEST(CliCheckpoint, AdaptiveRunsResumeWithinTheirTolerance) {
   }
 }
 
+TEST(CliCheckpoint, ASecondSignalEndsTheRunAtOnce) {
+  // SIGINT and SIGTERM back to back (two kinds, so the kernel does not merge
+  // them): the first asks for a checkpoint at the next output time, the
+  // second, arriving before it, ends the process by its default action.
+  const fs::path root = fresh_dir("twice");
+  write_text(root / "scene.json", scene(R"({"method": "implicit-euler", "dt": 0.004})", false));
+  const Result r = bbfem(root, {"run", "scene.json", "--out", "o"}, 0.3, {SIGINT, SIGTERM});
+  EXPECT_TRUE(r.status == -SIGINT || r.status == -SIGTERM) << "status " << r.status << "\n" << r.err;
+  EXPECT_TRUE(fs::exists(root / "o" / "energy.csv")) << "stopped before the run started";
+  EXPECT_FALSE(fs::exists(root / "o" / "checkpoints")) << "a checkpoint was written";
+}
+
 TEST(CliCheckpoint, RefusesBadCheckpointsAndFallsBackToThePreviousOne) {
   const fs::path root = fresh_dir("corrupt");
   write_text(root / "scene.json", scene(R"({"method": "implicit-euler", "dt": 0.004})", false));
@@ -255,6 +268,35 @@ TEST(CliCheckpoint, RefusesBadCheckpointsAndFallsBackToThePreviousOne) {
   EXPECT_NE(stats["resumed"]["checkpoint"].get<std::string>().find("ckpt-4.bin"), std::string::npos);
   EXPECT_NEAR(stats["resumed"]["t"].get<double>(), 0.4, 1e-9);
   for (const std::string& f : kCsvs) EXPECT_EQ(read_text(root / "cut" / f), read_text(root / "ref" / f)) << f;
+}
+
+TEST(CliCheckpoint, RefusesTheCheckpointOfAChangedMeshFile) {
+  // The same scene text, its mesh file changed under it (one vertex moved).
+  const fs::path root = fresh_dir("mesh");
+  const std::string mesh = read_text(BBFEM_TEST_DATA_DIR "/good/cube_commented.mesh");
+  write_text(root / "cube.mesh", mesh);
+  write_text(root / "scene.json", R"({
+  "mesh": {"file": "cube.mesh"},
+  "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
+  "gravity": [0, 0, -9.81],
+  "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 2, 2]}}],
+  "integrator": {"method": "implicit-euler", "dt": 0.005},
+  "time": {"end": 0.05, "output_every": 0.01}
+})");
+  const Result run = bbfem(root, {"run", "scene.json", "--out", "o", "--checkpoint-every", "0.02"});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const std::size_t at = mesh.find("1 1 1 0");
+  ASSERT_NE(at, std::string::npos);
+  write_text(root / "cube.mesh", mesh.substr(0, at) + "1 1 1.001 0" + mesh.substr(at + 7));
+  const std::string energy = read_text(root / "o" / "energy.csv");
+  const Result resumed = bbfem(root, {"run", "scene.json", "--resume", "o"});
+  EXPECT_EQ(resumed.status, 1);
+  EXPECT_NE(resumed.err.find("ckpt-2.bin: the checkpoint belongs to another mesh"), std::string::npos) << resumed.err;
+  EXPECT_EQ(read_text(root / "o" / "energy.csv"), energy);
+  // The mesh put back: accepted.
+  write_text(root / "cube.mesh", mesh);
+  EXPECT_EQ(bbfem(root, {"run", "scene.json", "--resume", "o"}).status, 0);
+  EXPECT_EQ(read_text(root / "o" / "energy.csv"), energy);
 }
 
 TEST(CliCheckpoint, BadOptionsAreOneClearLine) {
