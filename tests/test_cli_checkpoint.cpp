@@ -127,8 +127,11 @@ void expect_whole_rows_once(const std::string& csv, std::size_t per_time, std::s
   const auto rows = numeric_rows(csv);
   ASSERT_EQ(rows.size(), per_time * times) << what;
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    if (k % per_time == 0 && k > 0) EXPECT_GT(rows[k][0], rows[k - 1][0]) << what << " row " << k;
-    if (k % per_time != 0) EXPECT_EQ(rows[k][0], rows[k - 1][0]) << what << " row " << k;
+    if (k % per_time == 0 && k > 0) {
+      EXPECT_GT(rows[k][0], rows[k - 1][0]) << what << " row " << k;
+    } else if (k % per_time != 0) {
+      EXPECT_EQ(rows[k][0], rows[k - 1][0]) << what << " row " << k;
+    }
   }
   EXPECT_EQ(csv.back(), '\n') << what;
 }

@@ -68,6 +68,13 @@ void prune_checkpoints(const std::string& out_dir, int keep) {
   const auto found = list_checkpoints(out_dir);
   std::error_code ec;
   for (std::size_t k = static_cast<std::size_t>(keep); k < found.size(); ++k) fs::remove(found[k].second, ec);
+  // Temporaries a killed writer left (this process renames its own before it prunes).
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(fs::path(out_dir) / "checkpoints", ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind("ckpt-", 0) == 0 && name.find(".bin.tmp.") != std::string::npos) stale.push_back(it->path());
+  }
+  for (const fs::path& p : stale) fs::remove(p, ec);
 }
 
 void remove_checkpoints(const std::string& out_dir) { prune_checkpoints(out_dir, 0); }
