@@ -201,6 +201,33 @@ TEST(CliCheckpoint, FixedStepRunsResumeBitwiseAfterSigterm) {
   }
 }
 
+TEST(CliCheckpoint, AFixedStepRunStopsAfterItsCurrentStepBetweenOutputTimes) {
+  // Two output intervals of 75 steps: the signal stops the run after the
+  // step it is in, not at the next output time, with the checkpoint there.
+  const fs::path root = fresh_dir("between");
+  write_text(root / "scene.json", scene(R"({"method": "implicit-euler", "dt": 0.004})", false));
+  const std::vector<std::string> sparse = {"--set", "time.output_every=0.3"};
+  auto args = [&](std::vector<std::string> a) {
+    a.insert(a.end(), sparse.begin(), sparse.end());
+    return a;
+  };
+  const Result ref = bbfem(root, args({"run", "scene.json", "--out", "ref"}));
+  ASSERT_EQ(ref.status, 0) << ref.err;
+  const Result cut = bbfem(root, args({"run", "scene.json", "--out", "cut"}), 0.6 * ref.seconds);
+  ASSERT_EQ(cut.status, kInterrupted) << cut.err;
+  const auto stopped = nlohmann::json::parse(read_text(root / "cut" / "stats.json"));
+  const double t = stopped["end_time"].get<double>();
+  std::printf("stopped at t = %.4g (outputs every 0.3)\n", t);
+  EXPECT_GT(t, 0);
+  EXPECT_GT(std::abs(t - 0.3 * std::round(t / 0.3)), 1e-6) << "stopped at an output time";
+  const Result resumed = bbfem(root, args({"run", "scene.json", "--resume", "cut"}));
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  const auto stats = nlohmann::json::parse(read_text(root / "cut" / "stats.json"));
+  EXPECT_EQ(stats["resumed"]["t"].get<double>(), t);
+  EXPECT_EQ(stats["counters"]["steps"], 150);
+  for (const std::string& f : kCsvs) EXPECT_EQ(read_text(root / "cut" / f), read_text(root / "ref" / f)) << f;
+}
+
 TEST(CliCheckpoint, AdaptiveRunsResumeWithinTheirTolerance) {
   for (const std::string method : {"ida", "arkode"}) {
     const fs::path root = fresh_dir(method);

@@ -5,6 +5,7 @@
 #include "divergence_check.hpp"
 #include "integrator_setup.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/integrators/fixed_step.hpp>
 #include "outputs.hpp"
 #include "stats.hpp"
 #include <bbfem/util/timer.hpp>
@@ -239,12 +240,25 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
   Progress progress;
   const double end = scene.time.end;
   const std::vector<double> times = output_times(0.0, scene.time.end, scene.time.output_every);
+  const FixedStepIntegrator* fixed = dynamic_cast<const FixedStepIntegrator*>(stepper.get());
   std::size_t next = resuming ? static_cast<std::size_t>(integer_or("next_output", 0)) : 0;
   std::string failure;
   int interrupted = 0;
   try {
     for (; next < times.size(); ) {
       const double t_out = times[next];
+      if (fixed) {
+        // Step by step, so that a signal stops the run after its current
+        // step: a fixed-step scheme's steps do not depend on the times it is
+        // asked for (fixed_step.hpp), so this is bitwise the one call.
+        while (interrupt_signal() == 0 && state.t < t_out - 0.5 * fixed->dt())
+          stepper->step_to(state, state.t + 0.5 * fixed->dt());
+        if (interrupt_signal() != 0 && state.t < t_out - 1e-3 * fixed->dt()) {
+          interrupted = interrupt_signal();
+          write_checkpoint_now(next);  // between output times: a resume steps on to times[next]
+          break;
+        }
+      }
       stepper->step_to(state, t_out);
       record(t_out);
       out.flush();
