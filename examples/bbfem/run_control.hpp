@@ -3,12 +3,13 @@
 //
 // The checkpoints of DIR are DIR/checkpoints/ckpt-<n>.bin (n = 1, 2, ...;
 // the last kKeptCheckpoints are kept), written by run_dynamic at output
-// times, so that a resume continues exactly at an output row.
+// times (and where a signal stopped a fixed-step run), so that a resume
+// continues exactly after the last output row written.
 //
 // Signals: the handler only sets a flag (a volatile std::sig_atomic_t, the
 // one thing a handler may portably do); run_dynamic checks it after every
-// output time, flushes, writes a checkpoint and exits with
-// kInterruptedStatus. A second signal before that ends the process at once
+// step of a fixed-step scheme and every output time of IDA and ARKODE,
+// flushes, writes a checkpoint and exits with kInterruptedStatus. A second signal before that ends the process at once
 // (the default action, re-raised from the handler: signal() and raise() are
 // async-signal-safe).
 #pragma once
