@@ -338,6 +338,12 @@ TEST(CliCheckpoint, BadOptionsAreOneClearLine) {
     EXPECT_NE(r.err.find("--checkpoint-every"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(root / "o"));
+  // A static scene has no time to checkpoint in.
+  const Result st = bbfem(root, {"run", "scene.json", "--out", "o", "--checkpoint-every", "0.1", "--set",
+                                 "integrator={\"method\": \"static\"}"});
+  EXPECT_EQ(st.status, 1);
+  EXPECT_NE(st.err.find("need a time-dependent scene, not 'static'"), std::string::npos) << st.err;
+  EXPECT_FALSE(fs::exists(root / "o"));
   // Nothing to resume from: an error naming the folder.
   fs::create_directories(root / "empty");
   const Result none = bbfem(root, {"run", "scene.json", "--resume", "empty"});
