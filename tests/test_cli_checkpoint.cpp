@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -79,6 +80,16 @@ Result bbfem(const fs::path& dir, const std::vector<std::string>& args, double k
   Result r;
   if (pid < 0) return r;
   if (kill_after > 0) {
+    // The delay counts from the moment the run has opened its outputs (its
+    // signal handlers are installed before that), so that a loaded machine
+    // does not turn the test into one of process start-up.
+    const auto out = std::find(args.begin(), args.end(), std::string("--out"));
+    if (out != args.end() && out + 1 != args.end()) {
+      const fs::path energy = dir / *(out + 1) / "energy.csv";
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      while (!fs::exists(energy) && std::chrono::steady_clock::now() < give_up)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(kill_after));
     for (int signo : signals) kill(pid, signo);
   }
