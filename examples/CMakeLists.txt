@@ -30,3 +30,9 @@ foreach(example squashed_cube twisted_bar cantilever_vibration)
     set_tests_properties(example_${example} PROPERTIES FIXTURES_REQUIRED example_${example}_dir)
   endif()
 endforeach()
+
+# The accuracy-per-cost study (README, "Linear against quadratic elements,
+# and the two corotational forces"); it shares the SVG plot of `bbfem compare`.
+add_executable(element_study studies/element_study.cpp bbfem/svg_plot.cpp)
+target_link_libraries(element_study PRIVATE bbfem::integrators bbfem::scene bbfem::meshing)
+target_compile_options(element_study PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)

@@ -10,9 +10,10 @@
 // EI theta'(s) = P (x(L) - x(s)) differentiated once gives
 //   theta'' = -k cos(theta),  theta(0) = 0,  theta'(1) = 0,  k = P L^2 / EI,
 // and the tip displacements are v = int_0^1 sin(theta) ds (down) and
-// u = 1 - int_0^1 cos(theta) ds (shortening), in units of L. The test
-// solves it by shooting on theta'(0) (RK4 + bisection) and checks that
-// against Mattiasson's table before using it.
+// u = 1 - int_0^1 cos(theta) ds (shortening), in units of L.
+// elastica_tip (lib/fem/beam_theory.hpp) solves it by shooting on
+// theta'(0) (RK4 + bisection); the test checks that against Mattiasson's
+// table before using it.
 //
 // The FE side: P2 corotational (consistent force, exact symmetric Hessian)
 // beam L = 1, section 0.02 x 0.02, E = 1e9, nu = 0 (no anticlastic
@@ -21,6 +22,7 @@
 // tip force a uniform traction on the end face. Static equilibrium
 // f(u) = lambda f_ext by Newton with load stepping, written here.
 #include "model_fixtures.hpp"
+#include <bbfem/fem/beam_theory.hpp>
 #include <bbfem/fem/boundary.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/probe.hpp>
@@ -40,45 +42,10 @@ constexpr double kLength = 1.0, kSide = 0.02, kYoung = 1e9;
 constexpr double kInertia = kSide * kSide * kSide * kSide / 12;
 constexpr double kBendingStiffness = kYoung * kInertia;  // EI = 13.33 N m^2
 
-struct TipDisplacement {
-  double vertical = 0;    // downward deflection / L
-  double shortening = 0;  // -(horizontal displacement) / L
-};
-
-/// theta'(1) of the elastica shot with theta'(0) = w0 (RK4, n steps), and
-/// the tip displacements of that trajectory.
-double shoot(double k, double w0, int n, TipDisplacement& tip) {
-  struct State { double theta, w, x, z; };
-  const auto rate = [k](const State& s) { return State{s.w, -k * std::cos(s.theta), std::cos(s.theta), std::sin(s.theta)}; };
-  const auto add = [](const State& s, double h, const State& d) {
-    return State{s.theta + h * d.theta, s.w + h * d.w, s.x + h * d.x, s.z + h * d.z};
-  };
-  State s{0, w0, 0, 0};
-  const double h = 1.0 / n;
-  for (int i = 0; i < n; ++i) {
-    const State k1 = rate(s), k2 = rate(add(s, h / 2, k1)), k3 = rate(add(s, h / 2, k2)), k4 = rate(add(s, h, k3));
-    s.theta += h / 6 * (k1.theta + 2 * k2.theta + 2 * k3.theta + k4.theta);
-    s.w += h / 6 * (k1.w + 2 * k2.w + 2 * k3.w + k4.w);
-    s.x += h / 6 * (k1.x + 2 * k2.x + 2 * k3.x + k4.x);
-    s.z += h / 6 * (k1.z + 2 * k2.z + 2 * k3.z + k4.z);
-  }
-  tip = {s.z, 1 - s.x};
-  return s.w;
-}
-
-/// The elastica's tip displacements at k = P L^2 / EI. theta'(1) grows
-/// with theta'(0) and changes sign in [0, k] (theta'(1) = -k int cos < 0
-/// at 0, and = k (1 - int cos) >= 0 at k), so bisection finds the root.
-TipDisplacement elastica(double k) {
-  double lo = 0, hi = k;
-  TipDisplacement tip;
-  for (int it = 0; it < 60; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (shoot(k, mid, 1000, tip) < 0 ? lo : hi) = mid;
-  }
-  shoot(k, 0.5 * (lo + hi), 1000, tip);
-  return tip;
-}
+// The elastica by shooting on theta'(0), shared with the accuracy study
+// (lib/fem/beam_theory.hpp).
+using TipDisplacement = ElasticaTip;
+TipDisplacement elastica(double k) { return elastica_tip(k); }
 
 TEST(Elastica, ShootingReproducesMattiassonsTable) {
   struct Row { double k, vertical, shortening; };
