@@ -36,7 +36,7 @@ namespace bbfem::study {
 /// A beam [0, length] x [0, side]^2, bent in -z.
 struct Cantilever {
   double length = 1, side = 0.1;
-  double young = 1e9, poisson = 0.3, density = 1000;
+  double young = 1e9, poisson = 0, density = 1000;
   BeamSection section() const { return rectangular_beam(length, side, side, young, poisson, density); }
 };
 
