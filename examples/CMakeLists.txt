@@ -36,3 +36,9 @@ endforeach()
 add_executable(element_study studies/element_study.cpp bbfem/svg_plot.cpp)
 target_link_libraries(element_study PRIVATE bbfem::integrators bbfem::scene bbfem::meshing)
 target_compile_options(element_study PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+if(BBFEM_BUILD_TESTS)
+  # Its reduced set runs as a test (the program's options, files and exit
+  # status; tests/test_accuracy_study.cpp asserts the numbers).
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output/element_study)
+  add_test(NAME example_element_study_quick COMMAND element_study --quick --out ${out})
+endif()

@@ -1,8 +1,8 @@
 // Accuracy per cost: linear (P1) against quadratic (P2) tetrahedra, and the
 // consistent against the paper corotational force.
 //
-//   build/bin/element_study --out docs/element_study      # the full study (a few minutes)
-//   build/bin/element_study --quick --out /tmp/es         # a reduced set (its test)
+//   build/bin/element_study --out /tmp/element_study      # the full study (about 5 minutes)
+//   build/bin/element_study --quick --out /tmp/es         # a reduced set (its ctest, ~5 s)
 //
 // Part 1, P1 against P2 at equal error: a clamped cantilever (L = 1 m,
 // 0.1 x 0.1 m section, E = 1 GPa, nu = 0 unless --poisson says otherwise,
@@ -278,8 +278,8 @@ int main(int argc, char** argv) {
     using Levels = std::map<int, std::vector<int>>;
     std::string md;
     if (settings.quick) {
-      md += p1_p2_study(beam, Levels{{1, {1, 2, 3, 4}}, {2, {1, 2, 3, 4}}}, Levels{{1, {1, 2, 3, 4}}, {2, {1, 2, 3, 4}}},
-                        repeats, "p1_p2", out);
+      md += p1_p2_study(beam, Levels{{1, {1, 2, 3}}, {2, {1, 2, 3}}}, Levels{{1, {1, 2, 3}}, {2, {1, 2, 3}}}, repeats,
+                        "p1_p2", out);
     } else {
       md += p1_p2_study(beam, Levels{{1, {1, 2, 3, 4, 6, 8, 12, 16}}, {2, {1, 2, 3, 4, 6}}},
                         Levels{{1, {1, 2, 3, 4, 6, 8, 12}}, {2, {1, 2, 3, 4, 6}}}, repeats, "p1_p2", out);
@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
     };
     const std::vector<Mesh> meshes =
         settings.quick
-            ? std::vector<Mesh>{{{10, 1, 1}, BoxSplit::kuhn}, {{20, 1, 1}, BoxSplit::kuhn}, {{40, 1, 1}, BoxSplit::kuhn}}
+            ? std::vector<Mesh>{{{10, 1, 1}, BoxSplit::kuhn}, {{20, 1, 1}, BoxSplit::kuhn}}
             : std::vector<Mesh>{{{10, 1, 1}, BoxSplit::kuhn},     {{20, 1, 1}, BoxSplit::kuhn},
                                 {{40, 1, 1}, BoxSplit::kuhn},     {{80, 1, 1}, BoxSplit::kuhn},
                                 {{20, 2, 2}, BoxSplit::kuhn},     {{40, 2, 2}, BoxSplit::kuhn},
@@ -338,10 +338,14 @@ int main(int argc, char** argv) {
              << ',' << fmt("%.6e", err_u[which]) << ',' << fmt("%.4g", m.seconds) << '\n';
         const std::string label = std::string(name) + " " + split + " " + std::to_string(mesh.cells[1]) + "x" +
                                   std::to_string(mesh.cells[2]);
-        cli::PlotSeries& p = lines[label];
-        p.label = label;
-        p.x.push_back(m.h);
-        p.y.push_back(err_v[which]);
+        // Six lines (the plot's six colours): the mirrored split's 2 x 2
+        // meshes are in the table only.
+        if (mesh.split == BoxSplit::kuhn || mesh.cells[1] == 1) {
+          cli::PlotSeries& p = lines[label];
+          p.label = label;
+          p.x.push_back(m.h);
+          p.y.push_back(err_v[which]);
+        }
       }
       cmd << "| " << split << " | " << cells_name(mesh.cells) << " | " << dofs << " | " << fmt("%.2e", err_v[0])
           << " | " << fmt("%.2e", err_u[0]) << " | " << fmt("%.2e", err_v[1]) << " | " << fmt("%.2e", err_u[1])
