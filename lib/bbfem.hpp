@@ -16,6 +16,7 @@
 
 #include <bbfem/bb/bb_space.hpp>
 #include <bbfem/bb/bernstein.hpp>
+#include <bbfem/fem/beam_theory.hpp>
 #include <bbfem/fem/boundary.hpp>
 #include <bbfem/fem/degree.hpp>
 #include <bbfem/fem/dof_map.hpp>
@@ -29,6 +30,7 @@
 #include <bbfem/fem/static_solver.hpp>
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/io/vtu_writer.hpp>
+#include <bbfem/linalg/generalized_eigen.hpp>
 #include <bbfem/linalg/linear_solver.hpp>
 #include <bbfem/linalg/newton.hpp>
 #include <bbfem/linalg/solver_choice.hpp>
