@@ -152,6 +152,16 @@ double p1_excess_slope(const Study& s, Excess&& excess) {
   return slope(s.p1, x, 1, 3);
 }
 
+/// The bands of the file comment.
+void check_rates(double p1_raw, double p1_excess, double p2) {
+  EXPECT_GE(p1_raw, 1.0);
+  EXPECT_LE(p1_raw, 2.2);
+  EXPECT_GE(p1_excess, 1.7);
+  EXPECT_LE(p1_excess, 2.3);
+  EXPECT_GE(p2, 3.0);
+  EXPECT_LE(p2, 4.5);
+}
+
 void check_p2_against_p1(const Study& s) {
   // At 3000 DOFs both degrees have a mesh (P1 40x4x4, P2 20x2x2).
   ASSERT_EQ(s.p1[3].dofs, s.p2[1].dofs);
@@ -176,12 +186,7 @@ TEST(AccuracyStudy, TipDeflectionRatesAndP2AgainstP1) {
   const double p1_excess = p1_excess_slope(s, [&](double d) { return s.ref.limit / d - 1; });
   const double p2 = slope(s.p2, s.e2, 0, 2);  // the finest P2 run is the reference's own
   std::printf("slopes in h: P1 %.2f (stiffness excess %.2f), P2 %.2f\n", p1_raw, p1_excess, p2);
-  EXPECT_GE(p1_raw, 1.0);
-  EXPECT_LE(p1_raw, 2.2);
-  EXPECT_GE(p1_excess, 1.7);
-  EXPECT_LE(p1_excess, 2.3);
-  EXPECT_GE(p2, 3.0);
-  EXPECT_LE(p2, 4.5);
+  check_rates(p1_raw, p1_excess, p2);
   check_p2_against_p1(s);
 }
 
@@ -195,12 +200,7 @@ TEST(AccuracyStudy, FrequencyRatesAndP2AgainstP1) {
   const double p1_excess = p1_excess_slope(s, [&](double w) { return (w / s.ref.limit) * (w / s.ref.limit) - 1; });
   const double p2 = slope(s.p2, s.e2, 0, 2);
   std::printf("slopes in h: P1 %.2f (eigenvalue excess %.2f), P2 %.2f\n", p1_raw, p1_excess, p2);
-  EXPECT_GE(p1_raw, 1.0);
-  EXPECT_LE(p1_raw, 2.2);
-  EXPECT_GE(p1_excess, 1.7);
-  EXPECT_LE(p1_excess, 2.3);
-  EXPECT_GE(p2, 3.0);
-  EXPECT_LE(p2, 4.5);
+  check_rates(p1_raw, p1_excess, p2);
   check_p2_against_p1(s);
 }
 

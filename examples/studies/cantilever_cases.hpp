@@ -51,9 +51,12 @@ struct Measurement {
   double check = 0;    // the frequency's Rayleigh-quotient residual; 0 for the deflection
 };
 
+/// The beam on 6-tet box cells (`split`: mirrored by default, so the clamp
+/// does not couple axial load into bending), clamped at x = 0.
 inline Model cantilever_model(const Cantilever& c, int degree, const std::array<int, 3>& cells,
                               MaterialSpec::Model kind = MaterialSpec::Model::linear,
-                              CorotationForce force = CorotationForce::consistent) {
+                              CorotationForce force = CorotationForce::consistent,
+                              BoxSplit split = BoxSplit::mirrored) {
   MaterialSpec m;
   m.model = kind;
   m.corotation = force;
@@ -62,8 +65,7 @@ inline Model cantilever_model(const Cantilever& c, int degree, const std::array<
   m.density = c.density;
   FixedSpec clamp;
   clamp.box = {Eigen::Vector3d(-1e-9, -1, -1), Eigen::Vector3d(1e-9, 1, 1)};
-  return make_model(box_mesh(Eigen::Vector3d(c.length, c.side, c.side), cells, Eigen::Vector3d::Zero(),
-                             BoxSplit::mirrored),
+  return make_model(box_mesh(Eigen::Vector3d(c.length, c.side, c.side), cells, Eigen::Vector3d::Zero(), split),
                     degree, m, {clamp});
 }
 
@@ -162,16 +164,7 @@ inline Measurement first_omega(const Cantilever& c, int degree, const std::array
 /// increment needs more than 30 iterations.
 inline Measurement large_deflection(const Cantilever& c, CorotationForce force, const std::array<int, 3>& cells,
                                     double k, BoxSplit split, double* shortening = nullptr) {
-  MaterialSpec mat;
-  mat.model = MaterialSpec::Model::corotational;
-  mat.corotation = force;
-  mat.young = c.young;
-  mat.poisson = c.poisson;
-  mat.density = c.density;
-  FixedSpec clamp;
-  clamp.box = {Eigen::Vector3d(-1e-9, -1, -1), Eigen::Vector3d(1e-9, 1, 1)};
-  Model model = make_model(box_mesh(Eigen::Vector3d(c.length, c.side, c.side), cells, Eigen::Vector3d::Zero(), split),
-                           2, mat, {clamp});
+  Model model = cantilever_model(c, 2, cells, MaterialSpec::Model::corotational, force, split);
   const BeamSection s = c.section();
   const double P = k * s.young * s.inertia / (c.length * c.length);
   const Eigen::VectorXd f_unit = tip_load(model, c, 1.0);
