@@ -464,7 +464,7 @@ const Malformed kMalformed[] = {
     {"material_model_unknown", with(R"("material": {"model": "neo-hookean"})"),
      R"(material.model: must be one of "linear", "corotational", got string "neo-hookean")"},
     {"material_young", material(R"("young": -5)"), "a.json: material.young: must be > 0, got -5"},
-    {"material_young_null", material(R"("young": null)"), "material.young: expected a number, got null null"},
+    {"material_young_null", material(R"("young": null)"), "material.young: expected a number, got null"},
     {"material_poisson_half", material(R"("poisson": 0.5)"), "material.poisson: must be in (-1, 0.5), got 0.5"},
     {"material_poisson_minus_one", material(R"("poisson": -1)"), "material.poisson: must be in (-1, 0.5), got -1"},
     {"material_density", material(R"("density": 0)"), "material.density: must be > 0, got 0"},

@@ -47,7 +47,9 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
     else throw std::runtime_error("bbfem " + command + ": more than one scene file given ('" + a + "')");
   }
   if (scene_path.empty()) throw std::runtime_error("bbfem " + command + ": no scene file given\n" + std::string(kUsage));
-  const bbfem::Scene scene = bbfem::load_scene(scene_path, overrides);
+  std::vector<std::string> notes;
+  const bbfem::Scene scene = bbfem::load_scene(scene_path, overrides, &notes);
+  for (const std::string& note : notes) std::cerr << "note: " << note << "\n";
   bbfem::check_supported(scene);
   if (command == "compare" && scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve)
     throw std::runtime_error(scene.source + ": integrator.method: compare needs a time-dependent scene, not 'static'");

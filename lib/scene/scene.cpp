@@ -108,9 +108,13 @@ std::string join(std::initializer_list<const char*> words) {
 
 // A short description of a JSON value for "got ..." (long values cut, so a
 // message stays one readable line).
+// Scalars are shown with their type ("got number 2.0", "got string \"2\"",
+// "got boolean true") so that 2 and "2" read differently; null is its own
+// type's name and is shown once ("got null").
 std::string describe(const json& v) {
   if (v.is_array()) return "an array of " + std::to_string(v.size()) + " elements";
   if (v.is_object()) return "an object";
+  if (v.is_null()) return "null";
   std::string text = v.dump();
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return std::string(v.type_name()) + " " + text;
@@ -644,43 +648,111 @@ bool split_key_path(const std::string& path, std::vector<PathStep>& steps) {
   }
 }
 
-void apply_override(json& root, const std::string& text) {
-  const auto fail = [&](const std::string& problem) {
-    throw InputError("--set '" + text + "': " + problem);
-  };
-  const auto eq = text.find('=');
+// One parsed --set: the key path and the JSON value (null: remove the key).
+struct Override {
+  std::string text;
   std::vector<PathStep> steps;
-  if (eq == std::string::npos || !split_key_path(text.substr(0, eq), steps))
-    fail("expected key.path=value");
+  json value;
+};
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  Override o{text, {}, nullptr};
+  if (eq == std::string::npos || !split_key_path(text.substr(0, eq), o.steps))
+    throw InputError("--set '" + text + "': expected key.path=value");
   // A value that is not JSON is a string, so `material.model=linear` needs no
   // shell-escaped quotes. Literals that overflow a double also become strings
   // and are then rejected by validation.
   const std::string value_text = text.substr(eq + 1);
-  json value = json::parse(value_text, nullptr, /*allow_exceptions=*/false);
-  if (value.is_discarded()) value = value_text;
+  o.value = json::parse(value_text, nullptr, /*allow_exceptions=*/false);
+  if (o.value.is_discarded()) o.value = value_text;
+  return o;
+}
 
+// Applies one override; returns a note for the user, or "". `key=null`
+// removes the key (or the array element); removing what is not there
+// changes nothing and says so in the note, so that a script can unset a key
+// whether or not the scene has it.
+std::string apply_override(json& root, const Override& o, const std::string& source) {
+  const auto fail = [&](const std::string& problem) {
+    throw InputError("--set '" + o.text + "': " + problem);
+  };
+  const bool remove = o.value.is_null();
   json* node = &root;
   std::string walked;
-  for (const PathStep& step : steps) {
+  for (std::size_t k = 0; k < o.steps.size(); ++k) {
+    const PathStep& step = o.steps[k];
+    const bool last = k + 1 == o.steps.size();
+    const std::string before = walked;
     if (!step.key.empty()) {
-      if (node->is_null()) *node = json::object();
-      if (!node->is_object()) fail(walked + " is not an object");
-      node = &(*node)[step.key];
       walked += (walked.empty() ? "" : ".") + step.key;
+      if (remove && (node->is_null() || (node->is_object() && !node->contains(step.key))))
+        return "--set " + o.text + ": " + source + " has no " + walked + " (nothing removed)";
+      if (node->is_null()) *node = json::object();
+      if (!node->is_object()) fail(before + " is not an object");
+      if (remove && last) {
+        node->erase(step.key);
+        return "";
+      }
+      node = &(*node)[step.key];
     } else {
+      walked += "[" + std::to_string(step.index) + "]";
+      if (remove && (node->is_null() || (node->is_array() && step.index >= node->size())))
+        return "--set " + o.text + ": " + source + " has no " + walked + " (nothing removed)";
       if (node->is_null()) *node = json::array();
-      if (!node->is_array()) fail(walked + " is not an array");
+      if (!node->is_array()) fail(before + " is not an array");
       // Appending one element is allowed so that `probes[0].name=...` works
       // on a scene without probes; anything further is surely a typo.
       if (step.index > node->size())
-        fail(walked + "[" + std::to_string(step.index) + "]: index out of range (" + walked +
-             " has " + std::to_string(node->size()) + " elements)");
+        fail(walked + ": index out of range (" + before + " has " + std::to_string(node->size()) + " elements)");
+      if (remove && last) {
+        node->erase(step.index);
+        return "";
+      }
       if (step.index == node->size()) node->push_back(nullptr);
       node = &(*node)[step.index];
-      walked += "[" + std::to_string(step.index) + "]";
     }
   }
-  *node = std::move(value);
+  *node = o.value;
+  return "";
+}
+
+// `--set integrator.method=M` that changes the method drops the integrator
+// keys M does not take (a scene file that mixes keys stays an error: only
+// an override is a request to switch). Keys that an override set itself
+// are kept, so `--set integrator.dt=...` with a method that has no dt is
+// still reported. Returns the note naming what was dropped, or "".
+std::string drop_keys_of_other_method(json& root, const json& method_before, const std::vector<Override>& overrides) {
+  const Override* switch_override = nullptr;
+  std::vector<std::string> set_keys;
+  for (const Override& o : overrides) {
+    if (o.steps.size() < 2 || o.steps[0].key != "integrator" || o.steps[1].key.empty()) continue;
+    if (o.steps.size() == 2 && o.steps[1].key == "method") switch_override = &o;
+    else set_keys.push_back(o.steps[1].key);
+  }
+  if (!switch_override || !root.contains("integrator") || !root["integrator"].is_object()) return "";
+  json& in = root["integrator"];
+  if (!in.contains("method") || !in["method"].is_string() || in["method"] == method_before) return "";
+  Method method{};
+  bool known = false;
+  for (const auto& [name, m] : kMethods)
+    if (in["method"] == name) {
+      method = m;
+      known = true;
+    }
+  if (!known) return "";  // validation names the unknown method
+  std::vector<std::string> dropped;
+  for (const auto& item : in.items())
+    if (!applies_to(method, item.key()) &&
+        std::find(set_keys.begin(), set_keys.end(), item.key()) == set_keys.end())
+      dropped.push_back(item.key());
+  if (dropped.empty()) return "";
+  std::string note = "--set " + switch_override->text + " drops ";
+  for (std::size_t k = 0; k < dropped.size(); ++k) {
+    in.erase(dropped[k]);
+    note += (k ? ", integrator." : "integrator.") + dropped[k];
+  }
+  return note + " (not " + name_of(kMethods, method) + " keys)";
 }
 
 [[noreturn, maybe_unused]] void unsupported(const Scene& scene, const std::string& key, const std::string& what) {
@@ -689,16 +761,28 @@ void apply_override(json& root, const std::string& text) {
 
 }  // namespace
 
-Scene parse_scene(const std::string& json_text, const std::string& source,
-                  const std::string& base_dir, const std::vector<std::string>& overrides) {
+Scene parse_scene(const std::string& json_text, const std::string& source, const std::string& base_dir,
+                  const std::vector<std::string>& overrides, std::vector<std::string>* notes) {
   json root = parse_json(json_text, source);
   // Checked before the overrides so that they never meet a non-object root.
   if (!root.is_object()) Where(source, "").fail("expected a JSON object at the top level, got " + describe(root));
-  for (const std::string& o : overrides) apply_override(root, o);
-  return read_scene(root, source, base_dir);
+  std::vector<Override> parsed;
+  for (const std::string& text : overrides) parsed.push_back(parse_override(text));
+  const json method_before = root.contains("integrator") && root["integrator"].is_object()
+                                 ? root["integrator"].value("method", json())
+                                 : json();
+  std::vector<std::string> said;
+  for (const Override& o : parsed)
+    if (std::string note = apply_override(root, o, source); !note.empty()) said.push_back(std::move(note));
+  if (std::string note = drop_keys_of_other_method(root, method_before, parsed); !note.empty())
+    said.push_back(std::move(note));
+  Scene scene = read_scene(root, source, base_dir);
+  if (notes) notes->insert(notes->end(), said.begin(), said.end());
+  return scene;
 }
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides,
+                 std::vector<std::string>* notes) {
   std::error_code ec;
   std::ifstream in;
   // A directory opens as a stream on Linux but reads nothing.
@@ -707,7 +791,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot open scene file");
-  return parse_scene(text.str(), path, fs::path(path).parent_path().string(), overrides);
+  return parse_scene(text.str(), path, fs::path(path).parent_path().string(), overrides, notes);
 }
 
 // What this build cannot run yet. One line per missing feature: delete the

@@ -119,8 +119,14 @@ struct Scene {
 
 /// Reads and validates a scene file. `overrides` are `key.path=value`
 /// strings from the command line (`--set`), applied to the JSON before
-/// validation; a value is parsed as JSON, and taken as a string if that
-/// fails. Throws std::runtime_error with a message naming the file and the
+/// validation, in order; a value is parsed as JSON, and taken as a string if
+/// that fails. The value `null` removes the key (or array element); removing
+/// a key the scene does not have changes nothing and adds a note. An
+/// override `integrator.method=M` that changes the method drops the
+/// integrator keys M does not take (but those set by overrides), with a note
+/// naming them; a scene file that mixes methods' keys stays an error.
+/// Notes are one line each, without a prefix, appended to `*notes` when it is
+/// given (the caller shows them; the library never prints). Throws std::runtime_error with a message naming the file and the
 /// key (as a dotted path such as `material.young`) on any problem.
 ///
 /// Messages are one line:
@@ -131,12 +137,13 @@ struct Scene {
 /// Key paths use `.` for members and `[N]` for array elements, as in --set.
 /// Relative mesh paths are resolved against the scene file's folder and
 /// lexically normalized; the mesh file itself is not opened here.
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {},
+                 std::vector<std::string>* notes = nullptr);
 
 /// The same from JSON text; `source` names it in messages and relative mesh
 /// paths resolve against `base_dir`.
-Scene parse_scene(const std::string& json_text, const std::string& source,
-                  const std::string& base_dir, const std::vector<std::string>& overrides = {});
+Scene parse_scene(const std::string& json_text, const std::string& source, const std::string& base_dir,
+                  const std::vector<std::string>& overrides = {}, std::vector<std::string>* notes = nullptr);
 
 /// Rejects what this build cannot do yet, naming the key ("... is not
 /// supported yet"). Kept apart from parsing so that the parser accepts the
