@@ -20,6 +20,7 @@
 #include <bbfem/fem/degree.hpp>
 #include <bbfem/fem/dof_map.hpp>
 #include <bbfem/fem/element.hpp>
+#include <bbfem/fem/material_regions.hpp>
 #include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
@@ -38,6 +39,7 @@
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/mesh/mesh_quality.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
+#include <bbfem/mesh/veg_file.hpp>
 #include <bbfem/util/error.hpp>
 #include <bbfem/util/parallel.hpp>
 #include <bbfem/util/timer.hpp>

@@ -326,9 +326,9 @@ TEST(MeshIo, WriteMeshFailureNamesThePathAndLeavesNothing) {
 
 TEST(MeshIo, OtherExtensionsAreRejected) {
   EXPECT_EQ(error_of([] { bbfem::read_mesh("model.vtk"); }),
-            "model.vtk: unsupported mesh format '.vtk' (expected .mesh, .msh, .node, .ele or .vtu)");
+            "model.vtk: unsupported mesh format '.vtk' (expected .mesh, .msh, .node, .ele, .vtu or .veg)");
   EXPECT_EQ(error_of([] { bbfem::read_mesh("model.meshb"); }),
-            "model.meshb: unsupported mesh format '.meshb' (expected .mesh, .msh, .node, .ele or .vtu)");
+            "model.meshb: unsupported mesh format '.meshb' (expected .mesh, .msh, .node, .ele, .vtu or .veg)");
   EXPECT_EQ(error_of([] { bbfem::write_mesh(TetMesh{}, "model.msh"); }),
             "model.msh: unsupported mesh format '.msh' (expected .mesh or .vtu)");
   EXPECT_EQ(error_of([] { bbfem::write_mesh(TetMesh{}, "model.node"); }),

@@ -1,13 +1,17 @@
 #include "scene_setup.hpp"
 
+#include <bbfem/fem/material_regions.hpp>
 #include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/mesh/veg_file.hpp>
 #include <bbfem/meshing/surface_mesher.hpp>
 #include <bbfem/util/timer.hpp>
 
 #include <Eigen/Geometry>
 
+#include <cctype>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -15,11 +19,23 @@
 namespace bbfem::cli {
 
 namespace {
-TetMesh read_scene_mesh(const Scene& scene, const std::string& out_dir) {
+bool is_veg_path(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".veg";
+}
+
+// The mesh, and for a .veg file also its materials and sets in `*veg`.
+TetMesh read_scene_mesh(const Scene& scene, const std::string& out_dir, std::optional<VegFile>* veg) {
   const MeshSpec& spec = scene.mesh;
   switch (spec.kind) {
     case MeshSpec::Kind::box: return box_mesh(spec.size, spec.cells, spec.origin, spec.split);
-    case MeshSpec::Kind::file: return read_mesh(spec.path);
+    case MeshSpec::Kind::file:
+      if (is_veg_path(spec.path)) {
+        *veg = read_veg(spec.path);
+        return (*veg)->mesh;
+      }
+      return read_mesh(spec.path);
     case MeshSpec::Kind::surface: break;
   }
   SurfaceMeshOptions options;
@@ -59,13 +75,30 @@ Problem set_up(const Scene& scene, const std::string& out_dir) {
   Timer timer;
   Problem p;
   p.scene = scene;
-  TetMesh mesh = read_scene_mesh(scene, out_dir);
+  std::optional<VegFile> veg;
+  TetMesh mesh = read_scene_mesh(scene, out_dir, &veg);
   const std::string mesh_source = scene.mesh.kind == MeshSpec::Kind::file ? scene.mesh.path : scene.source + ": mesh";
   validate_mesh(mesh, mesh_source);
   if (const int dropped = remove_unused_vertices(mesh))
     std::fprintf(stderr, "bbfem: %s: warning: dropped %d vertices that no tetrahedron uses\n", mesh_source.c_str(),
                  dropped);
-  p.model = std::make_shared<const Model>(make_model(std::move(mesh), scene.degree, scene.material, scene.fixed, scene.source));
+  // Regions by element: the scene's named sets resolved, then (with
+  // mesh.materials "file") the .veg's own regions put first, so that the
+  // scene's regions override them.
+  MaterialSpec material = scene.material;
+  resolve_element_sets(material.regions, veg ? &*veg : nullptr, mesh.num_tets(), scene.source, mesh_source);
+  if (veg && scene.mesh.materials == MeshSpec::Materials::file) {
+    std::vector<MaterialRegion> regions = veg_material_regions(*veg);
+    regions.insert(regions.end(), material.regions.begin(), material.regions.end());
+    material.regions = std::move(regions);
+  } else if (veg && !veg->regions.empty()) {
+    std::fprintf(stderr,
+                 "note: %s: its %zu material regions are not applied (mesh.materials is \"scene\"); set "
+                 "mesh.materials to \"file\" to use them\n",
+                 mesh_source.c_str(), veg->regions.size());
+  }
+  p.scene.material = material;
+  p.model = std::make_shared<const Model>(make_model(std::move(mesh), scene.degree, material, scene.fixed, scene.source));
 
   if (!scene.gravity.isZero()) p.gravity_force = gravity_load(*p.model, scene.gravity);
   if (!scene.loads.empty()) {

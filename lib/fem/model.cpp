@@ -48,8 +48,19 @@ void validate(const TetMesh& mesh, int degree, const MaterialSpec& material, con
   check_parameters(source, "material.", material.young, material.poisson, material.density);
   for (std::size_t k = 0; k < material.regions.size(); ++k) {
     const MaterialRegion& r = material.regions[k];
-    check_parameters(source, "material.regions[" + std::to_string(k) + "].", r.young.value_or(material.young),
+    const std::string key = "material.regions[" + std::to_string(k) + "]";
+    check_parameters(source, key + ".", r.young.value_or(material.young),
                      r.poisson.value_or(material.poisson), r.density.value_or(material.density));
+    if (!r.element_set.empty() && !r.elements)
+      bad_input(source, key + ".elements", "element set '" + r.element_set + "' is not resolved into elements");
+    if (r.elements)
+      for (std::size_t i = 0; i < r.elements->size(); ++i) {
+        const int e = (*r.elements)[i];
+        if (e < 0 || e >= mesh.num_tets())
+          bad_input(source, key + ".elements[" + std::to_string(i) + "]",
+                    "element " + std::to_string(e) + " is out of range [0, " + std::to_string(mesh.num_tets() - 1) +
+                        "] (the mesh has " + std::to_string(mesh.num_tets()) + " elements)");
+      }
   }
   if (!(material.inversion_threshold >= 0 && material.inversion_threshold < 1))
     bad_input(source, "material.inversion_threshold",
@@ -67,16 +78,25 @@ Model make_model(TetMesh mesh, int degree, const MaterialSpec& material,
   m.space = make_bb_space(m.mesh, degree);
   const int ne = m.mesh.num_tets();
   m.elements.resize(ne);
+  // Membership of the regions given by element, one flag per tet.
+  std::vector<std::vector<char>> in_region(material.regions.size());
+  for (std::size_t k = 0; k < material.regions.size(); ++k)
+    if (const auto& list = material.regions[k].elements) {
+      in_region[k].assign(ne, 0);
+      for (int e : *list) in_region[k][e] = 1;
+    }
   for (int e = 0; e < ne; ++e) {
     const Eigen::Matrix<double, 3, 4> x = tet_corners(m.mesh, e);
     const Eigen::Vector3d centroid = x.rowwise().mean();
     double E = material.young, nu = material.poisson, rho = material.density;
-    for (const MaterialRegion& r : material.regions)
-      if (r.box.contains(centroid)) {
+    for (std::size_t k = 0; k < material.regions.size(); ++k) {
+      const MaterialRegion& r = material.regions[k];
+      if (r.elements ? in_region[k][e] != 0 : r.box.contains(centroid)) {
         E = r.young.value_or(E);
         nu = r.poisson.value_or(nu);
         rho = r.density.value_or(rho);
       }
+    }
     m.elements[e].geometry = element_geometry(x);
     // Element matrices scale with the signed volume: an inverted rest tet
     // would silently flip them.

@@ -43,7 +43,8 @@ struct Model {
 
 /// Builds the model: the BB space of the given degree (1 or 2), element
 /// data with per-region material parameters (a region applies to the tets
-/// whose centroid it contains; the last matching region wins), the free
+/// whose centroid its box contains, or to its list of elements; the last
+/// matching region wins), the free
 /// DOFs left by the clamped regions, and the matrix pattern.
 ///
 /// Validates its input first and throws InputError with a one-line message
@@ -52,7 +53,9 @@ struct Model {
 /// no tet uses (its control point would make every matrix singular: drop
 /// such vertices with remove_unused_vertices), a tet with a non-positive
 /// rest volume, a degree other than 1 or 2, material parameters out of
-/// range (`material.young`, `material.regions[2].poisson`, ...), a clamp
+/// range (`material.young`, `material.regions[2].poisson`, ...), a region's
+/// element index out of range or element set not resolved
+/// (`material.regions[k].elements`), a clamp
 /// whose region holds no control point (`fixed[k]`).
 Model make_model(TetMesh mesh, int degree, const MaterialSpec& material,
                  const std::vector<FixedSpec>& fixed, const std::string& source = "make_model");

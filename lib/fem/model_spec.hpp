@@ -9,6 +9,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace bbfem {
@@ -22,10 +23,18 @@ struct Box {
   }
 };
 
-/// Parameters that differ from the material's inside a box (the tets whose
-/// rest centroid it contains; the last matching region wins).
+/// Parameters that differ from the material's in a region: the tets whose
+/// rest centroid lies in the box or, when `elements` is given, those tets
+/// (0-based indices into the mesh's tets, in the mesh file's order). The
+/// regions apply in order: the last one that holds a tet wins.
 struct MaterialRegion {
   Box box;
+  std::optional<std::vector<int>> elements;
+  /// A named element set of the mesh file (a .veg *SET) instead of indices:
+  /// the caller resolves it into `elements` before make_model
+  /// (resolve_element_sets in material_regions.hpp); make_model refuses a
+  /// name still unresolved.
+  std::string element_set;
   std::optional<double> young, poisson, density;
 };
 

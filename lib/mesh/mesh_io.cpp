@@ -1,4 +1,5 @@
 #include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/mesh/veg_file.hpp>
 #include <bbfem/util/error.hpp>
 
 #include <bbfem/io/atomic_file.hpp>
@@ -582,7 +583,7 @@ class MeditReader {
 
 // ------------------------------------------------------------ files
 
-constexpr const char* kReadFormats = ".mesh, .msh, .node, .ele or .vtu";
+constexpr const char* kReadFormats = ".mesh, .msh, .node, .ele, .vtu or .veg";
 constexpr const char* kWriteFormats = ".mesh or .vtu";
 
 [[noreturn]] void unsupported_format(const std::string& path, const std::string& ext,
@@ -645,6 +646,7 @@ TetMesh read_tetgen(const std::string& path, std::vector<std::string>* warnings)
 TetMesh read_mesh(const std::string& path, std::vector<std::string>* warnings) {
   const std::string ext = lower_extension(path);
   if (ext == ".node" || ext == ".ele") return read_tetgen(path, warnings);
+  if (ext == ".veg") return read_veg(path, warnings).mesh;
   if (ext != ".mesh" && ext != ".msh" && ext != ".vtu") unsupported_format(path, ext, kReadFormats);
   std::ifstream in = open_for_reading(path);
   if (ext == ".mesh") return read_medit(in, path);

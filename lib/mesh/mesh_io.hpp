@@ -3,7 +3,8 @@
 //     (read and write);
 //   - Gmsh .msh, ASCII versions 2.2 and 4.1 (read);
 //   - TetGen .node + .ele (read);
-//   - VTK XML unstructured grid .vtu with ASCII data arrays (read and write).
+//   - VTK XML unstructured grid .vtu with ASCII data arrays (read and write);
+//   - VegaFEM .veg (read; with its materials and element sets: veg_file.hpp).
 //
 // Every reading problem is reported as a std::runtime_error whose message is
 // one line of the form "<source>:<line>: <what was expected / found>", where
@@ -28,9 +29,10 @@ namespace bbfem {
 
 /// Reads a tet mesh, choosing the format by the extension of `path`, in any
 /// letter case: ".mesh" (medit), ".msh" (gmsh), ".node" or ".ele" (TetGen:
-/// both files are read, see read_tetgen), ".vtu" (VTK). Any other extension
+/// both files are read, see read_tetgen), ".vtu" (VTK), ".veg" (VegaFEM:
+/// the mesh of read_veg, its materials and sets dropped). Any other extension
 /// throws "<path>: unsupported mesh format '<ext>' (expected .mesh, .msh,
-/// .node, .ele or .vtu)". Warnings go to `*warnings` when given, else to
+/// .node, .ele, .vtu or .veg)". Warnings go to `*warnings` when given, else to
 /// stderr.
 TetMesh read_mesh(const std::string& path, std::vector<std::string>* warnings = nullptr);
 

@@ -63,6 +63,8 @@ const NameTable<IntegratorSpec::Preconditioner> kPreconditioners = {
 const NameTable<IntegratorSpec::NewtonMatrix> kNewtonMatrices = {
     {"every-iteration", IntegratorSpec::NewtonMatrix::every_iteration},
     {"lagged", IntegratorSpec::NewtonMatrix::lagged}};
+const NameTable<MeshSpec::Materials> kMeshMaterials = {{"scene", MeshSpec::Materials::scene},
+                                                        {"file", MeshSpec::Materials::file}};
 const NameTable<BoxSplit> kBoxSplits = {{"kuhn", BoxSplit::kuhn}, {"mirrored", BoxSplit::mirrored}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
@@ -322,8 +324,14 @@ Box read_box(const Reader& owner) {
   return box;
 }
 
+bool is_veg(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".veg";
+}
+
 MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
-  r.allow_only({"box", "file", "surface", "cell_size", "facet_size", "facet_distance", "seed"});
+  r.allow_only({"box", "file", "surface", "cell_size", "facet_size", "facet_distance", "seed", "materials"});
   const int kinds = int(r.has("box")) + int(r.has("file")) + int(r.has("surface"));
   if (kinds != 1) r.at().fail("expected exactly one of \"box\", \"file\", \"surface\"");
   MeshSpec m;
@@ -351,6 +359,12 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
   for (const char* option : {"cell_size", "facet_size", "facet_distance", "seed"})
     if (m.kind != MeshSpec::Kind::surface && r.has(option))
       r.at().key(option).fail("applies only to \"surface\"");
+  // A .veg file carries materials; applying them is asked for, never implied.
+  if (r.has("materials")) {
+    if (m.kind != MeshSpec::Kind::file || !is_veg(m.path))
+      r.at().key("materials").fail("applies only to a .veg mesh file (\"file\": \"x.veg\")");
+    r.choice("materials", m.materials, kMeshMaterials);
+  }
   if (m.kind == MeshSpec::Kind::surface) {
     r.require("cell_size");
     r.number("cell_size", m.cell_size, positive);
@@ -361,7 +375,7 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
   return m;
 }
 
-MaterialSpec read_material(const Reader& r) {
+MaterialSpec read_material(const Reader& r, const MeshSpec& mesh) {
   r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "corotation", "regions"});
   r.require("model");
   MaterialSpec m;
@@ -374,9 +388,27 @@ MaterialSpec read_material(const Reader& r) {
   r.number("density", m.density, positive);
   r.number("inversion_threshold", m.inversion_threshold, unit_half_open);
   for (const Reader& e : r.objects("regions")) {
-    e.allow_only({"box", "young", "poisson", "density"});
+    e.allow_only({"box", "elements", "young", "poisson", "density"});
     MaterialRegion region;
-    region.box = read_box(e);
+    if (e.has("elements")) {
+      // By element: a set of the .veg mesh by name, or 0-based indices
+      // (checked against the mesh when it is read).
+      const json& v = e["elements"];
+      const Where at = e.at().key("elements");
+      if (e.has("box")) at.fail("a region has either \"box\" or \"elements\", not both");
+      if (v.is_string()) {
+        region.element_set = read_string(v, at);
+        if (mesh.kind != MeshSpec::Kind::file || !is_veg(mesh.path))
+          at.fail("an element set by name needs a .veg mesh file; give 0-based element indices instead");
+      } else if (v.is_array()) {
+        region.elements.emplace();
+        for (std::size_t i = 0; i < v.size(); ++i) region.elements->push_back(read_integer(v[i], at.index(i), 0));
+      } else {
+        at.fail("expected a set name or an array of element indices, got " + describe(v));
+      }
+    } else {
+      region.box = read_box(e);
+    }
     e.number("young", region.young, positive);
     e.number("poisson", region.poisson, poisson_range);
     e.number("density", region.density, positive);
@@ -520,7 +552,7 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
   top.require("mesh");
   s.mesh = read_mesh(top.object("mesh"), base_dir);
   top.integer("degree", s.degree, 1, 2);
-  if (top.has("material")) s.material = read_material(top.object("material"));
+  if (top.has("material")) s.material = read_material(top.object("material"), s.mesh);
   if (top.has("damping")) {
     const Reader d = top.object("damping");
     d.allow_only({"mass", "stiffness"});

@@ -29,6 +29,9 @@ struct MeshSpec {
   double facet_size = 0;
   double facet_distance = 0;
   int seed = 0;
+  // a .veg file: "file" applies its materials (its regions, before the
+  // scene's material.regions); "scene" (default) leaves them unused
+  enum class Materials { scene, file } materials = Materials::scene;
 };
 
 struct ProbeSpec {
