@@ -148,6 +148,16 @@ class VegReader {
     return value.value;
   }
 
+  // A 1-based entry number in [1, n], returned 0-based; messages read
+  // "<names> 9, out of range [1, 5]".
+  int index(std::string_view token, const std::string& names, int n) const {
+    const auto value = parse_number<long long>(token);
+    if (value.status == Parse::not_a_number) fail(names + " " + mesh_io_detail::quoted(token) + ", not an integer");
+    if (value.status == Parse::out_of_range || value.value < 1 || value.value > n)
+      fail(names + " " + number_text(token) + ", out of range [1, " + std::to_string(n) + "]");
+    return static_cast<int>(value.value - 1);
+  }
+
   double real(std::string_view token, const std::string& what) const {
     const auto value = parse_number<double>(token);
     if (value.status != Parse::ok || !std::isfinite(value.value))
@@ -338,10 +348,8 @@ class VegReader {
       fail("element number " + std::to_string(number) + " out of sequence, expected " + std::to_string(read_ + 1) +
            " (.veg numbers elements from 1)");
     Tet t;
-    const long long nv = file_.mesh.num_vertices();
     for (int k = 0; k < 4; ++k)
-      t[k] = static_cast<int>(integer(f[k + 1], "vertex " + std::to_string(k + 1) + " of element " +
-                                                    std::to_string(number), 1, nv)) - 1;
+      t[k] = index(f[k + 1], "element " + std::to_string(number) + " names vertex", file_.mesh.num_vertices());
     file_.mesh.tets.push_back(t);
     tet_lines_.push_back(line_);
     // No *SET can precede the elements: the only set yet is allElements.
@@ -375,9 +383,8 @@ class VegReader {
 
   void set_line(const std::vector<std::string_view>& f) {
     VegElementSet& s = file_.sets.back();
-    const long long ne = file_.mesh.num_tets();
-    for (std::string_view token : f)
-      s.elements.push_back(static_cast<int>(integer(token, "an element number of set " + s.name, 1, ne)) - 1);
+    const int ne = file_.mesh.num_tets();
+    for (std::string_view token : f) s.elements.push_back(index(token, "set " + s.name + " names element", ne));
   }
 
   void region_line(const std::vector<std::string_view>& f) {
