@@ -159,4 +159,44 @@ TEST(SceneOverrides, WithoutASwitchMixedKeysStayErrors) {
   EXPECT_EQ(parse_error(kScene, {"integrator.method=rk4"}).rfind("a.json: integrator.method: must be one of", 0), 0u);
 }
 
+// material.regions[k].elements and mesh.materials: the scene side (the
+// mesh side is in test_veg.cpp).
+TEST(SceneElementRegions, ElementsBySetNameOrIndex) {
+  const Scene s = parse_scene(R"({"mesh": {"file": "bar.veg", "materials": "file"}, "material": {"model": "linear",
+    "regions": [{"elements": "soft", "young": 1e5}, {"elements": [0, 3, 7], "density": 10},
+                {"box": {"min": [0, 0, 0], "max": [1, 1, 1]}, "poisson": 0.2}]}})",
+                              "a.json", "");
+  EXPECT_EQ(s.mesh.materials, MeshSpec::Materials::file);
+  ASSERT_EQ(s.material.regions.size(), 3u);
+  EXPECT_EQ(s.material.regions[0].element_set, "soft");
+  EXPECT_FALSE(s.material.regions[0].elements.has_value());
+  EXPECT_EQ(s.material.regions[0].young, 1e5);
+  ASSERT_TRUE(s.material.regions[1].elements.has_value());
+  EXPECT_EQ(*s.material.regions[1].elements, (std::vector<int>{0, 3, 7}));
+  EXPECT_FALSE(s.material.regions[2].elements.has_value());
+  EXPECT_EQ(s.material.regions[2].box.max, Eigen::Vector3d(1, 1, 1));
+  // The default leaves the file's materials unused.
+  EXPECT_EQ(parse_scene(R"({"mesh": {"file": "bar.VEG"}})", "a.json", "").mesh.materials, MeshSpec::Materials::scene);
+}
+
+TEST(SceneElementRegions, ErrorsNameTheKey) {
+  EXPECT_EQ(parse_error(R"({"mesh": {"box": {}}, "material": {"model": "linear",
+    "regions": [{"elements": "soft", "young": 1e5}]}})"),
+            "a.json: material.regions[0].elements: an element set by name needs a .veg mesh file; give 0-based "
+            "element indices instead");
+  EXPECT_EQ(parse_error(R"({"mesh": {"file": "bar.veg"}, "material": {"model": "linear",
+    "regions": [{"elements": [0, -1]}]}})"),
+            "a.json: material.regions[0].elements[1]: must be an integer >= 0, got -1");
+  EXPECT_EQ(parse_error(R"({"mesh": {"file": "bar.veg"}, "material": {"model": "linear",
+    "regions": [{"elements": 3}]}})"),
+            "a.json: material.regions[0].elements: expected a set name or an array of element indices, got number 3");
+  EXPECT_EQ(parse_error(R"({"mesh": {"file": "bar.veg"}, "material": {"model": "linear",
+    "regions": [{"elements": [0], "box": {"min": [0, 0, 0], "max": [1, 1, 1]}}]}})"),
+            "a.json: material.regions[0].elements: a region has either \"box\" or \"elements\", not both");
+  EXPECT_EQ(parse_error(R"({"mesh": {"file": "bar.msh", "materials": "file"}})"),
+            "a.json: mesh.materials: applies only to a .veg mesh file (\"file\": \"x.veg\")");
+  EXPECT_EQ(parse_error(R"({"mesh": {"file": "bar.veg", "materials": "vega"}})"),
+            "a.json: mesh.materials: must be one of \"scene\", \"file\", got string \"vega\"");
+}
+
 }  // namespace
