@@ -493,7 +493,7 @@ const Malformed kMalformed[] = {
     {"region_box_inverted", material(R"("regions": [{"box": {"min": [0, 2, 0], "max": [1, 1, 1]}}])"),
      "material.regions[0].box: min must be <= max componentwise, got min[1] = 2 > max[1] = 1"},
     {"region_unknown_key", material(R"("regions": [{)" + kRegion + R"(, "model": "linear"}])"),
-     "material.regions[0].model: unknown key (expected one of box, young, poisson, density)"},
+     "material.regions[0].model: unknown key (expected one of box, elements, young, poisson, density)"},
     {"region_no_box", material(R"("regions": [{"young": 1}])"), "material.regions[0].box: is required"},
     // damping, gravity
     {"damping_mass", with(R"("damping": {"mass": -1})"), "damping.mass: must be >= 0, got -1"},

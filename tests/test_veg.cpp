@@ -221,7 +221,7 @@ const std::vector<Bad> kBad = {
      "x.veg:26: region names material 'wood', which no *MATERIAL defines (materials: rubber, steel)"},
     {"region_fields", with("outer, steel", "outer"), "x.veg:26: region line has 1 field, expected 2 (<set>, <material>)"},
     {"include_missing", with("*SET outer", "*INCLUDE nowhere.veg\n*SET outer"),
-     "x.veg:21: cannot open included file 'nowhere.veg'"},
+     "x.veg:21: cannot open included file 'nowhere.veg': No such file or directory"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Rules, VegMalformed, testing::ValuesIn(kBad),

@@ -9,7 +9,9 @@
 #include <bbfem/util/error.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -246,8 +248,9 @@ class VegReader {
     const std::string path = p.lexically_normal().string();
     std::error_code ec;
     std::ifstream in;
-    if (!fs::is_directory(path, ec)) in.open(path, std::ios::binary);
-    if (!in) fail("cannot open included file " + mesh_io_detail::quoted(path));
+    if (fs::is_directory(path, ec)) fail("included file " + mesh_io_detail::quoted(path) + " is a directory");
+    in.open(path, std::ios::binary);
+    if (!in) fail("cannot open included file " + mesh_io_detail::quoted(path) + ": " + std::strerror(errno));
     const std::string text = read_all(in, path);
     // The includer's position is restored after the included file.
     const std::string source = source_, dir = dir_;
@@ -444,7 +447,8 @@ VegFile read_veg(const std::string& path, std::vector<std::string>* warnings) {
   std::error_code ec;
   std::ifstream in;
   if (!fs::is_directory(path, ec)) in.open(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
+  if (fs::is_directory(path, ec)) throw InputError(path + ": cannot read: is a directory");
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::vector<std::string> own;
   VegFile file = read_veg(in, path, fs::path(path).parent_path().string(), warnings ? warnings : &own);
   for (const std::string& w : own) std::cerr << w << '\n';

@@ -407,6 +407,7 @@ MaterialSpec read_material(const Reader& r, const MeshSpec& mesh) {
         at.fail("expected a set name or an array of element indices, got " + describe(v));
       }
     } else {
+      if (!e.has("box")) e.at().key("box").fail("is required (or \"elements\": a set name or element indices)");
       region.box = read_box(e);
     }
     e.number("young", region.young, positive);
