@@ -29,13 +29,13 @@ struct Box {
 /// regions apply in order: the last one that holds a tet wins.
 struct MaterialRegion {
   Box box;
+  std::optional<double> young, poisson, density;
   std::optional<std::vector<int>> elements;
   /// A named element set of the mesh file (a .veg *SET) instead of indices:
   /// the caller resolves it into `elements` before make_model
   /// (resolve_element_sets in material_regions.hpp); make_model refuses a
   /// name still unresolved.
   std::string element_set;
-  std::optional<double> young, poisson, density;
 };
 
 /// The one owner of the material choice: the model keeps it and the
