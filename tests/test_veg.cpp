@@ -7,12 +7,14 @@
 #include <bbfem/fem/model.hpp>
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/mesh/veg_file.hpp>
+#include <bbfem/util/error.hpp>
 
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -151,6 +153,35 @@ TEST(Veg, IncludesAreReadInPlaceRelativeToTheIncludingFile) {
         << e.what();
   }
   std::filesystem::remove_all(dir);
+}
+
+// Truncations and single-byte changes of the hand-written file: each is read
+// or refused with one line "x.veg:<line>: ..." (never a crash, never another
+// exception type), and what is read passes validate_mesh.
+TEST(Veg, DamagedFilesAreReadOrRefusedWithOneLine) {
+  const std::string bytes = "\n\r\t ,#*-+.0123456789eETtX";
+  std::mt19937 random(7);
+  int refused = 0, read = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text = kTwoTets;
+    if (trial < 300) {
+      text.resize(random() % text.size());
+    } else {
+      for (int k = 0; k < 1 + trial % 3; ++k) text[random() % text.size()] = bytes[random() % bytes.size()];
+    }
+    try {
+      const VegFile f = read_text(text);
+      validate_mesh(f.mesh, "x.veg");
+      ++read;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("x.veg:", 0), 0u) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 1000);
+  EXPECT_GT(read, 100);
 }
 
 // kTwoTets with the text `from` replaced by `to` (which must be there).
