@@ -195,6 +195,8 @@ class VegReader {
     const auto need_name = [&](const char* what) {
       if (arg.empty()) fail(word + " needs a " + what);
     };
+    if (!arg.empty() && (word == "*VERTICES" || word == "*ELEMENTS" || word == "*REGION"))
+      fail("unexpected " + mesh_io_detail::quoted(arg) + " after " + word + " (its entries go on the next lines)");
     if (word == "*VERTICES") {
       if (vertices_seen_) fail("a second *VERTICES section (the first is at " + vertices_where_ + ")");
       vertices_seen_ = true;
@@ -332,6 +334,7 @@ class VegReader {
   void element_line(const std::vector<std::string_view>& f) {
     if (!element_type_read_) {
       const std::string type = upper(f[0]);
+      if (is_digit(f[0][0])) fail("*ELEMENTS needs its element type line (TET) before the count line");
       if (type != "TET" || f.size() != 1)
         fail("element type " + mesh_io_detail::quoted(content_of(f)) + " is not supported (only TET: tetrahedral meshes)");
       element_type_read_ = true;
