@@ -810,6 +810,8 @@ Scene parse_scene(const std::string& json_text, const std::string& source, const
   if (std::string note = drop_keys_of_other_method(root, method_before, parsed); !note.empty())
     said.push_back(std::move(note));
   Scene scene = read_scene(root, source, base_dir);
+  root.erase("output");  // output choices do not change the state a checkpoint holds
+  scene.canonical = root.dump();
   if (notes) notes->insert(notes->end(), said.begin(), said.end());
   return scene;
 }
