@@ -131,4 +131,26 @@ TEST_F(CliVeg, MethodSwitchPrintsTheDroppedKeys) {
   EXPECT_NE(doubled.err.find("time.end: expected a number, got null\n"), std::string::npos) << doubled.err;
 }
 
+// The .veg's materials are part of the scene a checkpoint belongs to: after
+// they change, --resume refuses the old checkpoints.
+TEST_F(CliVeg, ResumeAfterTheFileMaterialsChangedIsRefused) {
+  const std::string veg = slurp(kScenes + "two_material_bar.veg");
+  std::ofstream(dir_ / "bar.veg") << veg;
+  std::ofstream(dir_ / "s.json") << R"({"mesh": {"file": "bar.veg", "materials": "file"}, "degree": 1,
+    "material": {"model": "linear"}, "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
+    "integrator": {"method": "implicit-euler", "dt": 0.01}, "time": {"end": 0.04, "output_every": 0.02}})";
+  const Result first = bbfem("run s.json --out out --checkpoint-every 0.02");
+  ASSERT_EQ(first.status, 0) << first.err;
+  std::string changed = veg;
+  changed.replace(changed.find("ENU, 500, 5e6, 0"), 16, "ENU, 500, 6e6, 0");
+  std::ofstream(dir_ / "bar.veg") << changed;
+  const Result resumed = bbfem("run s.json --out out --resume");
+  EXPECT_NE(resumed.status, 0);
+  EXPECT_NE(resumed.err.find("the checkpoint belongs to another scene"), std::string::npos) << resumed.err;
+  // The same file again resumes.
+  std::ofstream(dir_ / "bar.veg") << veg;
+  const Result same = bbfem("run s.json --out out --resume");
+  EXPECT_EQ(same.status, 0) << same.err;
+}
+
 }  // namespace

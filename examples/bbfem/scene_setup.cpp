@@ -89,6 +89,20 @@ Problem set_up(const Scene& scene, const std::string& out_dir) {
   resolve_element_sets(material.regions, veg ? &*veg : nullptr, mesh.num_tets(), scene.source, mesh_source);
   if (veg && scene.mesh.materials == MeshSpec::Materials::file) {
     std::vector<MaterialRegion> regions = veg_material_regions(*veg);
+    // The file's materials are part of the scene a checkpoint belongs to,
+    // though not of its JSON: a resume after they change must be refused.
+    std::string applied = "\nveg regions:";
+    char number[32];
+    for (const MaterialRegion& r : regions) {
+      for (double x : {*r.young, *r.poisson, *r.density}) {
+        std::snprintf(number, sizeof number, " %.17g", x);
+        applied += number;
+      }
+      applied += " [";
+      for (int e : *r.elements) applied += " " + std::to_string(e);
+      applied += "]";
+    }
+    p.scene.canonical += applied;
     regions.insert(regions.end(), material.regions.begin(), material.regions.end());
     material.regions = std::move(regions);
   } else if (veg && !veg->regions.empty()) {
