@@ -109,10 +109,10 @@ std::string join(std::initializer_list<const char*> words) {
 }
 
 // A short description of a JSON value for "got ..." (long values cut, so a
-// message stays one readable line).
-// Scalars are shown with their type ("got number 2.0", "got string \"2\"",
-// "got boolean true") so that 2 and "2" read differently; null is its own
-// type's name and is shown once ("got null").
+// message stays one readable line). Scalars are shown with their type ("got
+// number 2.0", "got string \"2\"", "got boolean true") so that 2 and "2"
+// read differently; null is its own type's name and is shown once ("got
+// null").
 std::string describe(const json& v) {
   if (v.is_array()) return "an array of " + std::to_string(v.size()) + " elements";
   if (v.is_object()) return "an object";
