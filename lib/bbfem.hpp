@@ -21,6 +21,7 @@
 #include <bbfem/fem/degree.hpp>
 #include <bbfem/fem/dof_map.hpp>
 #include <bbfem/fem/element.hpp>
+#include <bbfem/fem/material_regions.hpp>
 #include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/fem/model.hpp>
@@ -41,6 +42,7 @@
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/mesh/mesh_quality.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
+#include <bbfem/mesh/veg_file.hpp>
 #include <bbfem/util/error.hpp>
 #include <bbfem/util/fnv1a.hpp>
 #include <bbfem/util/parallel.hpp>

@@ -464,7 +464,7 @@ const Malformed kMalformed[] = {
     {"material_model_unknown", with(R"("material": {"model": "neo-hookean"})"),
      R"(material.model: must be one of "linear", "corotational", got string "neo-hookean")"},
     {"material_young", material(R"("young": -5)"), "a.json: material.young: must be > 0, got -5"},
-    {"material_young_null", material(R"("young": null)"), "material.young: expected a number, got null null"},
+    {"material_young_null", material(R"("young": null)"), "material.young: expected a number, got null"},
     {"material_poisson_half", material(R"("poisson": 0.5)"), "material.poisson: must be in (-1, 0.5), got 0.5"},
     {"material_poisson_minus_one", material(R"("poisson": -1)"), "material.poisson: must be in (-1, 0.5), got -1"},
     {"material_density", material(R"("density": 0)"), "material.density: must be > 0, got 0"},
@@ -493,7 +493,7 @@ const Malformed kMalformed[] = {
     {"region_box_inverted", material(R"("regions": [{"box": {"min": [0, 2, 0], "max": [1, 1, 1]}}])"),
      "material.regions[0].box: min must be <= max componentwise, got min[1] = 2 > max[1] = 1"},
     {"region_unknown_key", material(R"("regions": [{)" + kRegion + R"(, "model": "linear"}])"),
-     "material.regions[0].model: unknown key (expected one of box, young, poisson, density)"},
+     "material.regions[0].model: unknown key (expected one of box, elements, young, poisson, density)"},
     {"region_no_box", material(R"("regions": [{"young": 1}])"), "material.regions[0].box: is required"},
     // damping, gravity
     {"damping_mass", with(R"("damping": {"mass": -1})"), "damping.mass: must be >= 0, got -1"},

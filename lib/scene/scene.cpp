@@ -63,6 +63,8 @@ const NameTable<IntegratorSpec::Preconditioner> kPreconditioners = {
 const NameTable<IntegratorSpec::NewtonMatrix> kNewtonMatrices = {
     {"every-iteration", IntegratorSpec::NewtonMatrix::every_iteration},
     {"lagged", IntegratorSpec::NewtonMatrix::lagged}};
+const NameTable<MeshSpec::Materials> kMeshMaterials = {{"scene", MeshSpec::Materials::scene},
+                                                        {"file", MeshSpec::Materials::file}};
 const NameTable<BoxSplit> kBoxSplits = {{"kuhn", BoxSplit::kuhn}, {"mirrored", BoxSplit::mirrored}};
 const NameTable<MaterialSpec::Corotation> kCorotations = {{"consistent", MaterialSpec::Corotation::consistent},
                                                           {"paper", MaterialSpec::Corotation::paper}};
@@ -107,10 +109,14 @@ std::string join(std::initializer_list<const char*> words) {
 }
 
 // A short description of a JSON value for "got ..." (long values cut, so a
-// message stays one readable line).
+// message stays one readable line). Scalars are shown with their type ("got
+// number 2.0", "got string \"2\"", "got boolean true") so that 2 and "2"
+// read differently; null is its own type's name and is shown once ("got
+// null").
 std::string describe(const json& v) {
   if (v.is_array()) return "an array of " + std::to_string(v.size()) + " elements";
   if (v.is_object()) return "an object";
+  if (v.is_null()) return "null";
   std::string text = v.dump();
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return std::string(v.type_name()) + " " + text;
@@ -318,8 +324,14 @@ Box read_box(const Reader& owner) {
   return box;
 }
 
+bool is_veg(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".veg";
+}
+
 MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
-  r.allow_only({"box", "file", "surface", "cell_size", "facet_size", "facet_distance", "seed"});
+  r.allow_only({"box", "file", "surface", "cell_size", "facet_size", "facet_distance", "seed", "materials"});
   const int kinds = int(r.has("box")) + int(r.has("file")) + int(r.has("surface"));
   if (kinds != 1) r.at().fail("expected exactly one of \"box\", \"file\", \"surface\"");
   MeshSpec m;
@@ -347,6 +359,12 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
   for (const char* option : {"cell_size", "facet_size", "facet_distance", "seed"})
     if (m.kind != MeshSpec::Kind::surface && r.has(option))
       r.at().key(option).fail("applies only to \"surface\"");
+  // A .veg file carries materials; applying them is asked for, never implied.
+  if (r.has("materials")) {
+    if (m.kind != MeshSpec::Kind::file || !is_veg(m.path))
+      r.at().key("materials").fail("applies only to a .veg mesh file (\"file\": \"x.veg\")");
+    r.choice("materials", m.materials, kMeshMaterials);
+  }
   if (m.kind == MeshSpec::Kind::surface) {
     r.require("cell_size");
     r.number("cell_size", m.cell_size, positive);
@@ -357,7 +375,7 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
   return m;
 }
 
-MaterialSpec read_material(const Reader& r) {
+MaterialSpec read_material(const Reader& r, const MeshSpec& mesh) {
   r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "corotation", "regions"});
   r.require("model");
   MaterialSpec m;
@@ -370,9 +388,28 @@ MaterialSpec read_material(const Reader& r) {
   r.number("density", m.density, positive);
   r.number("inversion_threshold", m.inversion_threshold, unit_half_open);
   for (const Reader& e : r.objects("regions")) {
-    e.allow_only({"box", "young", "poisson", "density"});
+    e.allow_only({"box", "elements", "young", "poisson", "density"});
     MaterialRegion region;
-    region.box = read_box(e);
+    if (e.has("elements")) {
+      // By element: a set of the .veg mesh by name, or 0-based indices
+      // (checked against the mesh when it is read).
+      const json& v = e["elements"];
+      const Where at = e.at().key("elements");
+      if (e.has("box")) at.fail("a region has either \"box\" or \"elements\", not both");
+      if (v.is_string()) {
+        region.element_set = read_string(v, at);
+        if (mesh.kind != MeshSpec::Kind::file || !is_veg(mesh.path))
+          at.fail("an element set by name needs a .veg mesh file; give 0-based element indices instead");
+      } else if (v.is_array()) {
+        region.elements.emplace();
+        for (std::size_t i = 0; i < v.size(); ++i) region.elements->push_back(read_integer(v[i], at.index(i), 0));
+      } else {
+        at.fail("expected a set name or an array of element indices, got " + describe(v));
+      }
+    } else {
+      if (!e.has("box")) e.at().key("box").fail("is required (or \"elements\": a set name or element indices)");
+      region.box = read_box(e);
+    }
     e.number("young", region.young, positive);
     e.number("poisson", region.poisson, poisson_range);
     e.number("density", region.density, positive);
@@ -516,7 +553,7 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
   top.require("mesh");
   s.mesh = read_mesh(top.object("mesh"), base_dir);
   top.integer("degree", s.degree, 1, 2);
-  if (top.has("material")) s.material = read_material(top.object("material"));
+  if (top.has("material")) s.material = read_material(top.object("material"), s.mesh);
   if (top.has("damping")) {
     const Reader d = top.object("damping");
     d.allow_only({"mass", "stiffness"});
@@ -644,43 +681,111 @@ bool split_key_path(const std::string& path, std::vector<PathStep>& steps) {
   }
 }
 
-void apply_override(json& root, const std::string& text) {
-  const auto fail = [&](const std::string& problem) {
-    throw InputError("--set '" + text + "': " + problem);
-  };
-  const auto eq = text.find('=');
+// One parsed --set: the key path and the JSON value (null: remove the key).
+struct Override {
+  std::string text;
   std::vector<PathStep> steps;
-  if (eq == std::string::npos || !split_key_path(text.substr(0, eq), steps))
-    fail("expected key.path=value");
+  json value;
+};
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  Override o{text, {}, nullptr};
+  if (eq == std::string::npos || !split_key_path(text.substr(0, eq), o.steps))
+    throw InputError("--set '" + text + "': expected key.path=value");
   // A value that is not JSON is a string, so `material.model=linear` needs no
   // shell-escaped quotes. Literals that overflow a double also become strings
   // and are then rejected by validation.
   const std::string value_text = text.substr(eq + 1);
-  json value = json::parse(value_text, nullptr, /*allow_exceptions=*/false);
-  if (value.is_discarded()) value = value_text;
+  o.value = json::parse(value_text, nullptr, /*allow_exceptions=*/false);
+  if (o.value.is_discarded()) o.value = value_text;
+  return o;
+}
 
+// Applies one override; returns a note for the user, or "". `key=null`
+// removes the key (or the array element); removing what is not there
+// changes nothing and says so in the note, so that a script can unset a key
+// whether or not the scene has it.
+std::string apply_override(json& root, const Override& o, const std::string& source) {
+  const auto fail = [&](const std::string& problem) {
+    throw InputError("--set '" + o.text + "': " + problem);
+  };
+  const bool remove = o.value.is_null();
   json* node = &root;
   std::string walked;
-  for (const PathStep& step : steps) {
+  for (std::size_t k = 0; k < o.steps.size(); ++k) {
+    const PathStep& step = o.steps[k];
+    const bool last = k + 1 == o.steps.size();
+    const std::string before = walked;
     if (!step.key.empty()) {
-      if (node->is_null()) *node = json::object();
-      if (!node->is_object()) fail(walked + " is not an object");
-      node = &(*node)[step.key];
       walked += (walked.empty() ? "" : ".") + step.key;
+      if (remove && (node->is_null() || (node->is_object() && !node->contains(step.key))))
+        return "--set " + o.text + ": " + source + " has no " + walked + " (nothing removed)";
+      if (node->is_null()) *node = json::object();
+      if (!node->is_object()) fail(before + " is not an object");
+      if (remove && last) {
+        node->erase(step.key);
+        return "";
+      }
+      node = &(*node)[step.key];
     } else {
+      walked += "[" + std::to_string(step.index) + "]";
+      if (remove && (node->is_null() || (node->is_array() && step.index >= node->size())))
+        return "--set " + o.text + ": " + source + " has no " + walked + " (nothing removed)";
       if (node->is_null()) *node = json::array();
-      if (!node->is_array()) fail(walked + " is not an array");
+      if (!node->is_array()) fail(before + " is not an array");
       // Appending one element is allowed so that `probes[0].name=...` works
       // on a scene without probes; anything further is surely a typo.
       if (step.index > node->size())
-        fail(walked + "[" + std::to_string(step.index) + "]: index out of range (" + walked +
-             " has " + std::to_string(node->size()) + " elements)");
+        fail(walked + ": index out of range (" + before + " has " + std::to_string(node->size()) + " elements)");
+      if (remove && last) {
+        node->erase(step.index);
+        return "";
+      }
       if (step.index == node->size()) node->push_back(nullptr);
       node = &(*node)[step.index];
-      walked += "[" + std::to_string(step.index) + "]";
     }
   }
-  *node = std::move(value);
+  *node = o.value;
+  return "";
+}
+
+// `--set integrator.method=M` that changes the method drops the integrator
+// keys M does not take (a scene file that mixes keys stays an error: only
+// an override is a request to switch). Keys that an override set itself
+// are kept, so `--set integrator.dt=...` with a method that has no dt is
+// still reported. Returns the note naming what was dropped, or "".
+std::string drop_keys_of_other_method(json& root, const json& method_before, const std::vector<Override>& overrides) {
+  const Override* switch_override = nullptr;
+  std::vector<std::string> set_keys;
+  for (const Override& o : overrides) {
+    if (o.steps.size() < 2 || o.steps[0].key != "integrator" || o.steps[1].key.empty()) continue;
+    if (o.steps.size() == 2 && o.steps[1].key == "method") switch_override = &o;
+    else set_keys.push_back(o.steps[1].key);
+  }
+  if (!switch_override || !root.contains("integrator") || !root["integrator"].is_object()) return "";
+  json& in = root["integrator"];
+  if (!in.contains("method") || !in["method"].is_string() || in["method"] == method_before) return "";
+  Method method{};
+  bool known = false;
+  for (const auto& [name, m] : kMethods)
+    if (in["method"] == name) {
+      method = m;
+      known = true;
+    }
+  if (!known) return "";  // validation names the unknown method
+  std::vector<std::string> dropped;
+  for (const auto& item : in.items())
+    if (!applies_to(method, item.key()) &&
+        std::find(set_keys.begin(), set_keys.end(), item.key()) == set_keys.end())
+      dropped.push_back(item.key());
+  if (dropped.empty()) return "";
+  std::string note = "--set " + switch_override->text + " drops ";
+  for (std::size_t k = 0; k < dropped.size(); ++k) {
+    in.erase(dropped[k]);
+    note += (k ? ", integrator." : "integrator.") + dropped[k];
+  }
+  return note + " (not " + name_of(kMethods, method) + " keys)";
 }
 
 [[noreturn, maybe_unused]] void unsupported(const Scene& scene, const std::string& key, const std::string& what) {
@@ -689,19 +794,30 @@ void apply_override(json& root, const std::string& text) {
 
 }  // namespace
 
-Scene parse_scene(const std::string& json_text, const std::string& source,
-                  const std::string& base_dir, const std::vector<std::string>& overrides) {
+Scene parse_scene(const std::string& json_text, const std::string& source, const std::string& base_dir,
+                  const std::vector<std::string>& overrides, std::vector<std::string>* notes) {
   json root = parse_json(json_text, source);
   // Checked before the overrides so that they never meet a non-object root.
   if (!root.is_object()) Where(source, "").fail("expected a JSON object at the top level, got " + describe(root));
-  for (const std::string& o : overrides) apply_override(root, o);
+  std::vector<Override> parsed;
+  for (const std::string& text : overrides) parsed.push_back(parse_override(text));
+  const json method_before = root.contains("integrator") && root["integrator"].is_object()
+                                 ? root["integrator"].value("method", json())
+                                 : json();
+  std::vector<std::string> said;
+  for (const Override& o : parsed)
+    if (std::string note = apply_override(root, o, source); !note.empty()) said.push_back(std::move(note));
+  if (std::string note = drop_keys_of_other_method(root, method_before, parsed); !note.empty())
+    said.push_back(std::move(note));
   Scene scene = read_scene(root, source, base_dir);
   root.erase("output");  // output choices do not change the state a checkpoint holds
   scene.canonical = root.dump();
+  if (notes) notes->insert(notes->end(), said.begin(), said.end());
   return scene;
 }
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides,
+                 std::vector<std::string>* notes) {
   std::error_code ec;
   std::ifstream in;
   // A directory opens as a stream on Linux but reads nothing.
@@ -710,7 +826,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot open scene file");
-  return parse_scene(text.str(), path, fs::path(path).parent_path().string(), overrides);
+  return parse_scene(text.str(), path, fs::path(path).parent_path().string(), overrides, notes);
 }
 
 // What this build cannot run yet. One line per missing feature: delete the
