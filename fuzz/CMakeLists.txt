@@ -15,7 +15,8 @@ set(BBFEM_FUZZ_COMPILE_OPTIONS -g -O1 -fno-omit-frame-pointer -fno-sanitize-reco
 
 file(GLOB BBFEM_FUZZ_READER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/mesh/mesh_io*.cpp)
 add_library(bbfem_mesh_io_fuzz STATIC ${BBFEM_FUZZ_READER_SOURCES}
-  ${PROJECT_SOURCE_DIR}/lib/mesh/tet_mesh.cpp ${PROJECT_SOURCE_DIR}/lib/io/atomic_file.cpp)
+  ${PROJECT_SOURCE_DIR}/lib/mesh/veg_file.cpp ${PROJECT_SOURCE_DIR}/lib/mesh/tet_mesh.cpp
+  ${PROJECT_SOURCE_DIR}/lib/io/atomic_file.cpp)
 target_include_directories(bbfem_mesh_io_fuzz PUBLIC ${BBFEM_INCLUDE_DIR})
 target_link_libraries(bbfem_mesh_io_fuzz PUBLIC Eigen3::Eigen)
 target_compile_options(bbfem_mesh_io_fuzz PRIVATE ${BBFEM_FUZZ_COMPILE_OPTIONS}
