@@ -8,6 +8,7 @@ add_executable(bbfem_cli
   bbfem/integrator_setup.cpp
   bbfem/divergence_check.cpp
   bbfem/compare.cpp
+  bbfem/reference_cache.cpp
   bbfem/svg_plot.cpp
   bbfem/outputs.cpp
   bbfem/mesh_commands.cpp)

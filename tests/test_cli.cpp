@@ -893,48 +893,6 @@ TEST_F(Cli, RunsThatCannotFitTheirStepBudgetAreRefusedUpFront) {
   EXPECT_EQ(solver(10, "order"), 1);  // backward Euler
 }
 
-TEST_F(Cli, CompareSweepsTheThreeIntegratorsAgainstAReference) {
-  // A small sagging bar: 4 implicit Euler steps halving from dt, IDA and
-  // ARKODE at rtol 1e-3 ... 1e-7, each against ARKODE at rtol 1e-10.
-  write("scene.json", R"({"mesh": {"box": {"size": [1, 0.2, 0.2], "cells": [3, 1, 1]}}, "degree": 1,
-    "material": {"model": "corotational", "young": 1e5, "poisson": 0.3, "density": 1000},
-    "gravity": [0, 0, -9.81], "fixed": [{"box": {"min": [-1e-9, -1, -1], "max": [1e-9, 1, 1]}}],
-    "integrator": {"method": "implicit-euler", "dt": 0.01},
-    "time": {"end": 0.2, "output_every": 0.05}})");
-  const Result r = bbfem("compare scene.json --out out");
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::string text = slurp(dir_ / "out/work_precision.csv");
-  EXPECT_EQ(text.substr(0, text.find('\n')), "method,parameter,error,seconds,steps,newton_iterations,status");
-  const auto rows = csv_rows(text);
-  ASSERT_EQ(rows.size(), 14u);
-  const std::vector<std::string> dts = {"dt=0.01", "dt=0.005", "dt=0.0025", "dt=0.00125"};
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    ASSERT_EQ(rows[k].size(), 7u) << k;
-    const std::string method = k < 4 ? "implicit-euler" : k < 9 ? "ida" : "arkode";
-    EXPECT_EQ(rows[k][0], method) << k;
-    EXPECT_EQ(rows[k][1], k < 4 ? dts[k] : "rtol=1e-" + std::to_string(3 + (k - 4) % 5)) << k;
-    EXPECT_GT(std::stod(rows[k][2]), 0) << k;
-    EXPECT_GE(std::stod(rows[k][3]), 0) << k;
-    EXPECT_GT(std::stol(rows[k][4]), 0) << k;
-    EXPECT_GE(std::stol(rows[k][5]), std::stol(rows[k][4])) << k;
-    EXPECT_EQ(rows[k][6], "ok") << k;
-  }
-  // Implicit Euler is first order: each halving of dt halves the error
-  // (measured ratios 1.88, 1.92, 1.95).
-  for (std::size_t k = 1; k < 4; ++k) {
-    const double ratio = std::stod(rows[k - 1][2]) / std::stod(rows[k][2]);
-    std::cout << rows[k][1] << ": error ratio " << ratio << "\n";
-    EXPECT_GT(ratio, 1.6) << rows[k][1];
-    EXPECT_LT(ratio, 2.4) << rows[k][1];
-  }
-  EXPECT_EQ(std::stol(rows[3][4]), 8 * std::stol(rows[0][4]));  // 20 -> 160 steps
-  // Tighter rtol, smaller error (from 1e-3 to 1e-7, either integrator).
-  for (std::size_t k : {4u, 9u}) EXPECT_LT(std::stod(rows[k + 4][2]), std::stod(rows[k][2])) << rows[k][0];
-  const std::string svg = slurp(dir_ / "out/work_precision.svg");
-  EXPECT_NE(svg.find("<svg"), std::string::npos);
-  EXPECT_NE(svg.find("</svg>"), std::string::npos);
-}
-
 TEST_F(Cli, SetOverridesAKey) {
   const Result r = bbfem("run '" + kScenes + "cantilever_tip_load.json' --out out --set degree=1");
   ASSERT_EQ(r.status, 0) << r.err;

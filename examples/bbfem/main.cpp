@@ -3,6 +3,7 @@
 //   bbfem run SCENE.json [--out DIR] [--set key.path=value ...]
 //             [--checkpoint-every T] [--resume [DIR]]
 //   bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]
+//                 [--cache DIR | --no-cache] [--methods m1,m2]
 //   bbfem mesh SURFACE --out MESH [--cell-size h ...]   (CGAL Mesh_3)
 //   bbfem info MESH|SURFACE
 //
@@ -16,6 +17,7 @@
 #include <bbfem/scene/scene.hpp>
 #include "scene_setup.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -29,7 +31,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: bbfem run SCENE.json [--out DIR] [--set key.path=value ...]\n"
     "                 [--checkpoint-every T] [--resume [DIR]]\n"
-    "       bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]\n"
+    "       bbfem compare SCENE.json [--out DIR] [--set key.path=value ...] [--cache DIR | --no-cache]\n"
+    "                     [--methods implicit-euler,generalized-alpha,ida,arkode]\n"
     "       bbfem help\n";
 
 std::string usage() { return std::string(kUsage) + bbfem::cli::kMeshUsage; }
@@ -39,6 +42,7 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
   std::string scene_path, out_dir = "out";
   std::vector<std::string> overrides;
   bbfem::cli::RunControl control;
+  bbfem::cli::CompareOptions compare;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> const std::string& {
@@ -60,6 +64,16 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
       std::error_code ec;
       if (i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0 && std::filesystem::is_directory(args[i + 1], ec))
         out_dir = args[++i];
+    } else if (command == "compare" && a == "--cache") {
+      compare.cache_dir = value();
+    } else if (command == "compare" && a == "--no-cache") {
+      compare.use_cache = false;
+    } else if (command == "compare" && a == "--methods") {
+      std::string list = value();
+      for (std::size_t start = 0, comma; start <= list.size(); start = comma + 1) {
+        comma = std::min(list.find(',', start), list.size());
+        compare.methods.push_back(list.substr(start, comma - start));
+      }
     }
     else if (a.rfind("--", 0) == 0) throw std::runtime_error("bbfem " + command + ": unknown option " + a);
     else if (scene_path.empty()) scene_path = a;
@@ -78,7 +92,7 @@ int scene_command(const std::string& command, const std::vector<std::string>& ar
   if (command == "run" && scene.integrator.method != bbfem::IntegratorSpec::Method::static_solve)
     bbfem::cli::install_interrupt_handlers();
   const bbfem::cli::Problem problem = bbfem::cli::set_up(scene, out_dir);
-  if (command == "compare") bbfem::cli::run_compare(problem, out_dir);
+  if (command == "compare") bbfem::cli::run_compare(problem, out_dir, compare);
   else if (scene.integrator.method == bbfem::IntegratorSpec::Method::static_solve) bbfem::cli::run_static(problem, out_dir);
   else return bbfem::cli::run_dynamic(problem, out_dir, control);
   return 0;

@@ -35,16 +35,24 @@ std::string loglog_svg(const std::vector<PlotSeries>& series, const std::string&
   if (!(x0 <= x1)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   x0 = std::floor(x0), x1 = std::max(x0 + 1, std::ceil(x1));
   y0 = std::floor(y0), y1 = std::max(y0 + 1, std::ceil(y1));
-  const double W = 720, H = 480, left = 80, right = 200, top = 40, bottom = 60;
+  // The legend's width follows its longest label (about 7 px per character at 12 px).
+  std::size_t longest = 0;
+  for (const PlotSeries& s : series) longest = std::max(longest, s.label.size());
+  const double right = std::max(200.0, 60.0 + 7.0 * static_cast<double>(longest));
+  const double left = 80, top = 40, bottom = 60, W = 520 + right, H = 480;
   const double pw = W - left - right, ph = H - top - bottom;
   auto px = [&](double v) { return left + (std::log10(v) - x0) / (x1 - x0) * pw; };
   auto py = [&](double v) { return top + (y1 - std::log10(v)) / (y1 - y0) * ph; };
-  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  // Ten distinct colours; every second series is dashed, so that two
+  // variants of one method stay apart in print.
+  static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                  "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  constexpr std::size_t kColours = sizeof colours / sizeof colours[0];
 
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o << "<text x=\"" << left + pw / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(title)
+  o << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(title)
     << "</text>\n";
   for (double d = x0; d <= x1 + 1e-9; d += 1) {
     const double x = left + (d - x0) / (x1 - x0) * pw;
@@ -65,17 +73,19 @@ std::string loglog_svg(const std::vector<PlotSeries>& series, const std::string&
     << escape(y_label) << "</text>\n";
   for (std::size_t k = 0; k < series.size(); ++k) {
     const PlotSeries& s = series[k];
-    const char* c = colours[k % 6];
+    const char* c = colours[k % kColours];
     std::ostringstream points;
     for (std::size_t i = 0; i < s.x.size(); ++i)
       if (s.x[i] > 0 && s.y[i] > 0 && std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
         points << px(s.x[i]) << "," << py(s.y[i]) << " ";
         o << "<circle cx=\"" << px(s.x[i]) << "\" cy=\"" << py(s.y[i]) << "\" r=\"3.5\" fill=\"" << c << "\"/>\n";
       }
-    o << "<polyline points=\"" << points.str() << "\" fill=\"none\" stroke=\"" << c << "\" stroke-width=\"1.5\"/>\n";
+    const char* dash = k % 2 ? " stroke-dasharray=\"6,3\"" : "";
+    o << "<polyline points=\"" << points.str() << "\" fill=\"none\" stroke=\"" << c << "\" stroke-width=\"1.5\""
+      << dash << "/>\n";
     const double ly = top + 16 + 20 * k;
     o << "<line x1=\"" << left + pw + 14 << "\" y1=\"" << ly << "\" x2=\"" << left + pw + 38 << "\" y2=\"" << ly
-      << "\" stroke=\"" << c << "\" stroke-width=\"2\"/>\n<text x=\"" << left + pw + 44 << "\" y=\"" << ly + 4
+      << "\" stroke=\"" << c << "\" stroke-width=\"2\"" << dash << "/>\n<text x=\"" << left + pw + 44 << "\" y=\"" << ly + 4
       << "\">" << escape(s.label) << "</text>\n";
   }
   o << "</svg>\n";

@@ -507,10 +507,67 @@ std::vector<ProbeSpec> read_probes(const Reader& top) {
   return probes;
 }
 
+// A non-empty array of values read by `one` (compare's sweeps).
+template <class T, class Read>
+std::vector<T> read_list(const Reader& r, const char* key, Read one) {
+  std::vector<T> out;
+  if (!r.has(key)) return out;
+  const json& a = r[key];
+  const Where at = r.at().key(key);
+  if (!a.is_array() || a.empty()) at.fail("expected a non-empty array, got " + describe(a));
+  for (std::size_t i = 0; i < a.size(); ++i) out.push_back(one(a[i], at.index(i)));
+  return out;
+}
+
+CompareSpec read_compare(const Reader& r) {
+  r.allow_only({"methods", "implicit-euler", "generalized-alpha", "ida", "arkode", "reference", "repeats"});
+  CompareSpec c;
+  const auto number = [](const Check& check) {
+    return [check](const json& v, const Where& at) { return read_number(v, at, check); };
+  };
+  c.methods = read_list<Method>(r, "methods", [](const json& v, const Where& at) {
+    const Method m = read_choice(v, at, kMethods);
+    if (m == Method::static_solve) at.fail("compare needs a time integrator, not 'static'");
+    return m;
+  });
+  if (r.has("implicit-euler")) {
+    const Reader m = r.object("implicit-euler");
+    m.allow_only({"newton", "dt"});
+    c.newton = read_list<IntegratorSpec::Newton>(
+        m, "newton", [](const json& v, const Where& at) { return read_choice(v, at, kNewton); });
+    c.implicit_euler_dt = read_list<double>(m, "dt", number(positive));
+  }
+  if (r.has("generalized-alpha")) {
+    const Reader m = r.object("generalized-alpha");
+    m.allow_only({"rho_inf", "dt"});
+    c.rho_inf = read_list<double>(m, "rho_inf", number(unit_closed));
+    c.generalized_alpha_dt = read_list<double>(m, "dt", number(positive));
+  }
+  if (r.has("ida")) {
+    const Reader m = r.object("ida");
+    m.allow_only({"max_order", "rtol"});
+    c.max_order = read_list<int>(m, "max_order", [](const json& v, const Where& at) { return read_integer(v, at, 1, 5); });
+    c.ida_rtol = read_list<double>(m, "rtol", number(positive));
+  }
+  if (r.has("arkode")) {
+    const Reader m = r.object("arkode");
+    m.allow_only({"table", "rtol"});
+    c.table = read_list<std::string>(m, "table", read_string);
+    c.arkode_rtol = read_list<double>(m, "rtol", number(positive));
+  }
+  if (r.has("reference")) {
+    const Reader m = r.object("reference");
+    m.allow_only({"rtol"});
+    m.number("rtol", c.reference_rtol, positive);
+  }
+  r.integer("repeats", c.repeats, 1, 99);
+  return c;
+}
+
 Scene read_scene(const json& root, const std::string& source, const std::string& base_dir) {
   const Reader top(root, Where(source, ""));
   top.allow_only({"mesh", "degree", "material", "damping", "gravity", "fixed", "loads", "initial",
-                  "integrator", "time", "probes", "output"});
+                  "integrator", "time", "probes", "output", "compare"});
   Scene s;
   s.source = source;
   top.require("mesh");
@@ -566,6 +623,10 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
     o.allow_only({"vtu"});
     o.boolean("vtu", s.output.vtu);
   }
+  if (top.has("compare")) s.compare = read_compare(top.object("compare"));
+  json solution = root;
+  for (const char* key : {"integrator", "output", "compare"}) solution.erase(key);
+  s.solution_json = solution.dump();
   return s;
 }
 

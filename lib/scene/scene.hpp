@@ -100,6 +100,23 @@ struct OutputSpec {
   bool vtu = false;
 };
 
+/// The sweeps of `bbfem compare` (the scene's "compare" block; `bbfem run`
+/// ignores it). An empty list means the default that compare derives from
+/// the scene (README, "Error against run time").
+struct CompareSpec {
+  std::vector<IntegratorSpec::Method> methods;  // "methods"; empty: all four time integrators
+  std::vector<IntegratorSpec::Newton> newton;   // "implicit-euler": {"newton": [...], "dt": [...]}
+  std::vector<double> implicit_euler_dt;
+  std::vector<double> rho_inf;                  // "generalized-alpha": {"rho_inf": [...], "dt": [...]}
+  std::vector<double> generalized_alpha_dt;
+  std::vector<int> max_order;                   // "ida": {"max_order": [...], "rtol": [...]}
+  std::vector<double> ida_rtol;
+  std::vector<std::string> table;               // "arkode": {"table": [...], "rtol": [...]}
+  std::vector<double> arkode_rtol;
+  double reference_rtol = 0;                    // "reference": {"rtol": r}; 0: compare's default
+  int repeats = 3;                              // "repeats": runs shorter than 1 s, median of this many
+};
+
 struct Scene {
   std::string source;  // the scene file's path, for messages
   MeshSpec mesh;
@@ -115,9 +132,13 @@ struct Scene {
   TimeSpec time;
   std::vector<ProbeSpec> probes;
   OutputSpec output;
+  CompareSpec compare;
   /// The scene's JSON after the overrides, without `output`, dumped with
   /// sorted keys: what a checkpoint's scene fingerprint is taken of.
   std::string canonical;
+  /// Every key that determines the solution (all but integrator, output and
+  /// compare) as canonical JSON text, after --set: a cache key for results.
+  std::string solution_json;
 };
 
 /// Reads and validates a scene file. `overrides` are `key.path=value`
