@@ -406,7 +406,7 @@ const Malformed kMalformed[] = {
     // top level and JSON syntax
     {"unknown_top_key", with(R"("frobnicate": 1)"),
      "a.json: frobnicate: unknown key (expected one of mesh, degree, material, damping, gravity, fixed, "
-     "loads, initial, integrator, time, probes, output)"},
+     "loads, initial, integrator, time, probes, output, compare)"},
     {"top_not_object", "[1, 2]", "a.json: expected a JSON object at the top level, got an array of 2 elements"},
     {"syntax_trailing_comma", "{\n  \"mesh\": {\"box\": {}},\n  \"degree\": 2,\n}",
      "a.json:4:1: invalid JSON: syntax error while parsing object key - unexpected '}'"},
