@@ -434,6 +434,10 @@ void run_compare(const Problem& problem, const std::string& out_dir, const Compa
   }
   const std::vector<std::string> targets = target_lines(rows);
   md << "\n";
+  for (const Row& r : rows)
+    if (!r.ok())
+      md << "- failed: " << r.label() << ": " << (r.run.error.empty() ? "non-finite error" : r.run.error) << "\n";
+  if (std::any_of(rows.begin(), rows.end(), [](const Row& r) { return !r.ok(); })) md << "\n";
   for (const std::string& t : targets) md << "- " << t << "\n";
 
   std::filesystem::create_directories(out_dir);
