@@ -252,6 +252,21 @@ TEST_F(CompareStudy, TheReferenceIsCheckedAndCachedAndReused) {
   EXPECT_EQ(std::distance(fs::directory_iterator(*dir_ / "cache"), fs::directory_iterator{}), 2);
 }
 
+TEST_F(CompareStudy, AFailedRunIsARowWithoutErrors) {
+  ASSERT_EQ(first_->status, 0) << first_->err;
+  // rtol 1e-30 is below what IDA can meet: it fails in IDASolve.
+  const Result r = run_bbfem(*dir_, "compare tiny.json --out failed --cache cache --methods ida "
+                                    "--set 'compare.ida={\"max_order\": [2], \"rtol\": [1e-3, 1e-30]}'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("[2/2] ida max_order=2 rtol=1e-30: FAILED"), std::string::npos) << r.err;
+  const std::vector<Row> rows = read_rows(slurp(*dir_ / "failed/work_precision.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_GT(rows[0].err(), 0);
+  ASSERT_EQ(rows[1].fields.size(), 11u);
+  for (std::size_t k : {8u, 9u, 10u}) EXPECT_EQ(rows[1].fields[k], "") << k;
+  EXPECT_NE(slurp(*dir_ / "failed/work_precision.md").find("- failed: ida max_order=2 rtol=1e-30: "), std::string::npos);
+}
+
 class CompareErrors : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -249,10 +249,14 @@ Reference obtain_reference(const Problem& problem, const CompareOptions& options
   spec.table = kReferenceTable;
   IntegratorSpec check = adaptive(scene.integrator, Method::ida, rtol);
   check.max_order = 5;
+  // The scene's step budget is for its own method; the reference's tight
+  // tolerance may need more.
+  spec.max_steps = check.max_steps = std::max(scene.integrator.max_steps, IntegratorSpec{}.max_steps);
   std::ostringstream settings;
   settings.precision(17);
   settings << "arkode " << spec.table << " rtol=" << spec.rtol << " atol=" << spec.atol
-           << " atol_velocity=" << spec.atol_velocity << " max_step=" << spec.max_step;
+           << " atol_velocity=" << spec.atol_velocity << " max_step=" << spec.max_step << " min_step=" << spec.min_step
+           << " tangent=" << static_cast<int>(spec.tangent);
   const std::string description = "arkode " + spec.table + " rtol=" + format("%g", rtol);
 
   const std::string dir = options.use_cache ? reference_cache_dir(options.cache_dir) : "";

@@ -84,8 +84,17 @@ std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h) {
 }
 
 std::uint64_t reference_key(const Scene& scene, const std::string& reference_settings) {
+  // The parsed values with defaults as well as the JSON as written, so that
+  // a default that changes also changes the key.
+  std::ostringstream parsed;
+  parsed.precision(17);
+  const MaterialSpec& m = scene.material;
+  parsed << "degree " << scene.degree << " material " << static_cast<int>(m.model) << " " << m.young << " "
+         << m.poisson << " " << m.density << " " << static_cast<int>(m.corotation) << " " << m.inversion_threshold
+         << " damping " << scene.damping_mass << " " << scene.damping_stiffness << " time " << scene.time.end << " "
+         << scene.time.output_every;
   std::string text = "bbfem compare reference v" + std::to_string(kVersion) + "\n" + scene.solution_json + "\n" +
-                     reference_settings + "\n";
+                     parsed.str() + "\n" + reference_settings + "\n";
   if (scene.mesh.kind != MeshSpec::Kind::box) {
     bool ok = false;
     const std::string mesh = read_bytes(scene.mesh.path, ok);
