@@ -6,7 +6,6 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -113,35 +112,11 @@ double measured_order(const std::vector<Row>& rows) {
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
-/// One full study, shared by the tests of this suite (the expensive part).
-class CompareStudy : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("bbfem_cli_compare_" + std::to_string(::getpid())));
-    fs::remove_all(*dir_);
-    fs::create_directories(*dir_);
-    std::ofstream(*dir_ / "tiny.json") << kScene;
-    first_ = new Result(run_bbfem(*dir_, "compare tiny.json --out out --cache cache"));
-    std::cout << first_->out;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-    delete first_;
-  }
-  static fs::path cache_file() {
-    for (const auto& e : fs::directory_iterator(*dir_ / "cache")) return e.path();
-    return {};
-  }
-  static fs::path* dir_;
-  static Result* first_;
-};
-fs::path* CompareStudy::dir_ = nullptr;
-Result* CompareStudy::first_ = nullptr;
-
-TEST_F(CompareStudy, WritesTheColumnsTheTableAndThePlot) {
-  ASSERT_EQ(first_->status, 0) << first_->err;
-  const std::string csv = slurp(*dir_ / "out/work_precision.csv");
+/// The study's checks, each on the output of one full compare run in `dir`
+/// (ctest runs every TEST in its own process, so the expensive study runs
+/// once, in one TEST, and these are its parts).
+void check_columns_table_and_plot(const fs::path& dir, const Result& first) {
+  const std::string csv = slurp(dir / "out/work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), kColumns);
   const std::vector<Row> rows = read_rows(csv);
   ASSERT_EQ(rows.size(), 40u);  // 4 methods x 2 variants x 5 settings
@@ -161,22 +136,21 @@ TEST_F(CompareStudy, WritesTheColumnsTheTableAndThePlot) {
   // Implicit Euler takes exactly end / dt steps.
   EXPECT_EQ(sweep(rows, "implicit-euler", "full")[0].fields[3], "50");
 
-  const std::string svg = slurp(*dir_ / "out/work_precision.svg");
+  const std::string svg = slurp(dir / "out/work_precision.svg");
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
   EXPECT_NE(svg.find("generalized-alpha rho_inf=0.5"), std::string::npos);  // a legend entry
   EXPECT_NE(svg.find("wall time of the integration [s]"), std::string::npos);
-  const std::string md = slurp(*dir_ / "out/work_precision.md");
+  const std::string md = slurp(dir / "out/work_precision.md");
   EXPECT_NE(md.find("err_probe <= 1e-03: fastest"), std::string::npos) << md;
-  EXPECT_NE(first_->out.find("err_probe <= 1e-02: fastest"), std::string::npos);
+  EXPECT_NE(first.out.find("err_probe <= 1e-02: fastest"), std::string::npos);
   // One progress line per run.
-  EXPECT_NE(first_->err.find("[40/40] arkode ARKODE_ARK324L2SA_DIRK_4_2_3 rtol=1e-07: "), std::string::npos)
-      << first_->err;
+  EXPECT_NE(first.err.find("[40/40] arkode ARKODE_ARK324L2SA_DIRK_4_2_3 rtol=1e-07: "), std::string::npos)
+      << first.err;
 }
 
-TEST_F(CompareStudy, FixedStepMethodsConvergeAtTheirOrder) {
-  ASSERT_EQ(first_->status, 0) << first_->err;
-  const std::vector<Row> rows = read_rows(slurp(*dir_ / "out/work_precision.csv"));
+void check_fixed_step_orders(const fs::path& dir) {
+  const std::vector<Row> rows = read_rows(slurp(dir / "out/work_precision.csv"));
   for (const char* v : {"linearized", "full"}) {
     const double p = measured_order(sweep(rows, "implicit-euler", v));
     std::cout << "implicit-euler " << v << ": order " << p << "\n";
@@ -191,9 +165,8 @@ TEST_F(CompareStudy, FixedStepMethodsConvergeAtTheirOrder) {
   }
 }
 
-TEST_F(CompareStudy, AdaptiveErrorsFallAsTheToleranceTightens) {
-  ASSERT_EQ(first_->status, 0) << first_->err;
-  const std::vector<Row> rows = read_rows(slurp(*dir_ / "out/work_precision.csv"));
+void check_adaptive_errors_fall(const fs::path& dir) {
+  const std::vector<Row> rows = read_rows(slurp(dir / "out/work_precision.csv"));
   for (const auto& [method, variant] : std::vector<std::pair<std::string, std::string>>{
            {"ida", "max_order=2"}, {"ida", "max_order=5"},
            {"arkode", "ARKODE_ESDIRK436L2SA_6_3_4"}, {"arkode", "ARKODE_ARK324L2SA_DIRK_4_2_3"}}) {
@@ -206,25 +179,30 @@ TEST_F(CompareStudy, AdaptiveErrorsFallAsTheToleranceTightens) {
   }
 }
 
-TEST_F(CompareStudy, TheReferenceIsCheckedAndCachedAndReused) {
-  ASSERT_EQ(first_->status, 0) << first_->err;
-  EXPECT_NE(first_->err.find("cached the reference in"), std::string::npos) << first_->err;
-  EXPECT_NE(first_->out.find("checked against ida max_order=5"), std::string::npos);
-  const fs::path cached = cache_file();
+fs::path only_file(const fs::path& folder) {
+  for (const auto& e : fs::directory_iterator(folder)) return e.path();
+  return {};
+}
+
+void check_reference_cache(const fs::path& dir, const Result& first) {
+  EXPECT_NE(first.err.find("cached the reference in"), std::string::npos) << first.err;
+  EXPECT_NE(first.out.find("checked against ida max_order=5"), std::string::npos);
+  const fs::path cached = only_file(dir / "cache");
   ASSERT_FALSE(cached.empty());
   const std::string bytes = slurp(cached);
   const auto before = fs::last_write_time(cached);
 
   // A second compare (restricted to IDA, a two-setting sweep) reuses it:
   // the file is untouched and IDA's errors are the first study's.
-  const Result again = run_bbfem(*dir_, "compare tiny.json --out again --cache cache --methods ida "
-                                        "--set 'compare.ida.rtol=[1e-3,1e-5]'");
+  const Result again = run_bbfem(dir, "compare tiny.json --out again --cache cache --methods ida "
+                                      "--set 'compare.ida.rtol=[1e-3,1e-5]'");
   ASSERT_EQ(again.status, 0) << again.err;
   EXPECT_NE(again.err.find("reusing the cached reference"), std::string::npos) << again.err;
   EXPECT_EQ(again.err.find("computing the reference"), std::string::npos) << again.err;
   EXPECT_EQ(fs::last_write_time(cached), before);
-  const std::vector<Row> first_rows = read_rows(slurp(*dir_ / "out/work_precision.csv"));
-  const std::vector<Row> rows = read_rows(slurp(*dir_ / "again/work_precision.csv"));
+  EXPECT_TRUE(slurp(cached) == bytes);
+  const std::vector<Row> first_rows = read_rows(slurp(dir / "out/work_precision.csv"));
+  const std::vector<Row> rows = read_rows(slurp(dir / "again/work_precision.csv"));
   ASSERT_EQ(rows.size(), 4u);  // 2 max orders x 2 tolerances
   EXPECT_EQ(rows[0].fields[9], sweep(first_rows, "ida", "max_order=2")[0].fields[9]);
   EXPECT_EQ(rows[1].fields[9], sweep(first_rows, "ida", "max_order=2")[2].fields[9]);
@@ -234,37 +212,65 @@ TEST_F(CompareStudy, TheReferenceIsCheckedAndCachedAndReused) {
   std::string broken = bytes;
   broken[broken.size() / 2] ^= 0x5a;
   std::ofstream(cached, std::ios::binary | std::ios::trunc) << broken;
-  const Result repaired = run_bbfem(*dir_, "compare tiny.json --out repaired --cache cache --methods ida "
-                                           "--set 'compare.ida.rtol=[1e-3]'");
+  const Result repaired = run_bbfem(dir, "compare tiny.json --out repaired --cache cache --methods ida "
+                                         "--set 'compare.ida.rtol=[1e-3]'");
   ASSERT_EQ(repaired.status, 0) << repaired.err;
   EXPECT_NE(repaired.err.find("fails its checksum (corrupted); recomputing it"), std::string::npos) << repaired.err;
   EXPECT_NE(repaired.err.find("cached the reference in"), std::string::npos) << repaired.err;
   EXPECT_EQ(slurp(cached).size(), bytes.size());
-  const std::vector<Row> repaired_rows = read_rows(slurp(*dir_ / "repaired/work_precision.csv"));
+  const std::vector<Row> repaired_rows = read_rows(slurp(dir / "repaired/work_precision.csv"));
   ASSERT_EQ(repaired_rows.size(), 2u);
   EXPECT_EQ(repaired_rows[0].fields[9], rows[0].fields[9]);
 
   // A scene with another solution gets another cache file.
-  const Result other = run_bbfem(*dir_, "compare tiny.json --out other --cache cache --methods ida "
-                                        "--set 'compare.ida.rtol=[1e-3]' --set time.end=0.06");
+  const Result other = run_bbfem(dir, "compare tiny.json --out other --cache cache --methods ida "
+                                      "--set 'compare.ida.rtol=[1e-3]' --set time.end=0.06");
   ASSERT_EQ(other.status, 0) << other.err;
   EXPECT_NE(other.err.find("computing the reference"), std::string::npos) << other.err;
-  EXPECT_EQ(std::distance(fs::directory_iterator(*dir_ / "cache"), fs::directory_iterator{}), 2);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "cache"), fs::directory_iterator{}), 2);
 }
 
-TEST_F(CompareStudy, AFailedRunIsARowWithoutErrors) {
-  ASSERT_EQ(first_->status, 0) << first_->err;
+void check_failed_run_row(const fs::path& dir) {
   // rtol 1e-30 is below what IDA can meet: it fails in IDASolve.
-  const Result r = run_bbfem(*dir_, "compare tiny.json --out failed --cache cache --methods ida "
-                                    "--set 'compare.ida={\"max_order\": [2], \"rtol\": [1e-3, 1e-30]}'");
+  const Result r = run_bbfem(dir, "compare tiny.json --out failed --cache cache --methods ida "
+                                  "--set 'compare.ida={\"max_order\": [2], \"rtol\": [1e-3, 1e-30]}'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("[2/2] ida max_order=2 rtol=1e-30: FAILED"), std::string::npos) << r.err;
-  const std::vector<Row> rows = read_rows(slurp(*dir_ / "failed/work_precision.csv"));
+  const std::vector<Row> rows = read_rows(slurp(dir / "failed/work_precision.csv"));
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_GT(rows[0].err(), 0);
   ASSERT_EQ(rows[1].fields.size(), 11u);
   for (std::size_t k : {8u, 9u, 10u}) EXPECT_EQ(rows[1].fields[k], "") << k;
-  EXPECT_NE(slurp(*dir_ / "failed/work_precision.md").find("- failed: ida max_order=2 rtol=1e-30: "), std::string::npos);
+  EXPECT_NE(slurp(dir / "failed/work_precision.md").find("- failed: ida max_order=2 rtol=1e-30: "), std::string::npos);
+}
+
+TEST(CompareStudy, OrdersFilesAndTheCachedReferenceOnATinyCantilever) {
+  const fs::path dir = bbfem_test::scratch_dir("cli_compare");
+  std::ofstream(dir / "tiny.json") << kScene;
+  const Result first = run_bbfem(dir, "compare tiny.json --out out --cache cache");
+  std::cout << first.out;
+  ASSERT_EQ(first.status, 0) << first.err;
+  {
+    SCOPED_TRACE("columns, table and plot");
+    check_columns_table_and_plot(dir, first);
+  }
+  {
+    SCOPED_TRACE("fixed-step orders");
+    check_fixed_step_orders(dir);
+  }
+  {
+    SCOPED_TRACE("adaptive errors");
+    check_adaptive_errors_fall(dir);
+  }
+  {
+    SCOPED_TRACE("reference cache");
+    check_reference_cache(dir, first);
+  }
+  {
+    SCOPED_TRACE("failed run");
+    check_failed_run_row(dir);
+  }
+  fs::remove_all(dir);
 }
 
 class CompareErrors : public ::testing::Test {
