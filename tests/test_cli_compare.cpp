@@ -304,6 +304,19 @@ TEST_F(CompareErrors, BadKeysAndOptionsAreNamed) {
   expect_clean_failure("--set 'probes=[]'", "tiny.json: probes: compare measures the probe displacements");
 }
 
+TEST_F(CompareErrors, AnUntrustedReferenceStopsTheStudy) {
+  // At rtol 1e-3 ARKODE and IDA disagree far beyond 1e-5: no study on that.
+  const Result r = run_bbfem(dir_, "compare tiny.json --out out --cache cache --set compare.reference.rtol=1e-3");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("error: tiny.json: compare.reference.rtol: the reference (arkode ARKODE_ESDIRK436L2SA_6_3_4 "
+                       "rtol=0.001) and ida max_order=5 rtol=0.001 disagree by err_probe"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("[1/"), std::string::npos) << r.err;  // no sweep ran
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  EXPECT_FALSE(fs::exists(dir_ / "cache"));
+}
+
 TEST_F(CompareErrors, RunIgnoresTheCompareBlock) {
   const Result r = run_bbfem(dir_, "run tiny.json --out out --set time.end=0.03");
   EXPECT_EQ(r.status, 0) << r.err;
