@@ -198,6 +198,11 @@ std::vector<Case> make_cases(const Scene& scene, const CompareOptions& options) 
       throw InputError(scene.source + ": compare.arkode.table: unknown implicit Butcher table '" + table +
                        "' (expected a SUNDIALS DIRK table name such as " + kReferenceTable + ")");
   }
+  // SUNDIALS' own 2n x 2n KLU (full2n) exists for IDA and ARKODE only; the
+  // fixed-step methods then take the automatic choice.
+  IntegratorSpec fixed_base = base;
+  if (fixed_base.linear_solver == IntegratorSpec::LinearSolver::full2n)
+    fixed_base.linear_solver = IntegratorSpec::LinearSolver::automatic;
   std::vector<Case> cases;
   for (Method m : chosen_methods(scene, options)) {
     if (m == Method::implicit_euler) {
@@ -205,7 +210,7 @@ std::vector<Case> make_cases(const Scene& scene, const CompareOptions& options) 
           c.newton.empty() ? std::vector{IntegratorSpec::Newton::linearized, IntegratorSpec::Newton::full} : c.newton;
       for (IntegratorSpec::Newton newton : variants)
         for (double dt : or_default(c.implicit_euler_dt, dts)) {
-          IntegratorSpec s = base;
+          IntegratorSpec s = fixed_base;
           s.method = m;
           s.newton = newton;
           s.dt = dt;
@@ -214,7 +219,7 @@ std::vector<Case> make_cases(const Scene& scene, const CompareOptions& options) 
     } else if (m == Method::generalized_alpha) {
       for (double rho : or_default(c.rho_inf, {1.0, 0.5}))
         for (double dt : or_default(c.generalized_alpha_dt, dts)) {
-          IntegratorSpec s = base;
+          IntegratorSpec s = fixed_base;
           s.method = m;
           s.rho_inf = rho;
           s.dt = dt;
@@ -352,10 +357,15 @@ std::vector<std::string> target_lines(const std::vector<Row>& rows) {
     else if (euler)
       s << ", " << format("%.3g", euler->run.seconds / best->run.seconds) << "x faster than implicit Euler's fastest ("
         << euler->label() << ", " << format("%.3g", euler->run.seconds) << " s)";
-    else if (euler_best)
+    else if (euler_best) {
+      // Implicit Euler would need more time than its most accurate run to
+      // reach the target: a lower bound, when that run is the slower one.
+      const double bound = euler_best->run.seconds / best->run.seconds;
       s << "; implicit Euler reaches none (its most accurate run, " << euler_best->label() << ", err "
-        << format("%.2e", euler_best->err.probe) << " in " << format("%.3g", euler_best->run.seconds)
-        << " s): more than " << format("%.3g", euler_best->run.seconds / best->run.seconds) << "x faster";
+        << format("%.2e", euler_best->err.probe) << " in " << format("%.3g", euler_best->run.seconds) << " s): ";
+      if (bound >= 1) s << "more than " << format("%.3g", bound) << "x faster";
+      else s << "no lower bound on the speed-up (that run is faster, but not accurate enough)";
+    }
     else s << "; every implicit Euler run failed";
     lines.push_back(s.str());
   }
