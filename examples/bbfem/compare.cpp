@@ -460,7 +460,8 @@ void run_compare(const Problem& problem, const std::string& out_dir, const Compa
   write_file_atomically(out_dir + "/work_precision.svg",
                         loglog_svg(series, "work-precision: " + scene_name + " (reference " + ref.description + ")",
                                    "wall time of the integration [s]",
-                                   "err_probe: max probe error / max |u_probe,ref|"));
+                                   "err_probe: max probe error / max |u_probe,ref|",
+                                   std::vector<double>(std::begin(kTargets), std::end(kTargets))));
   write_file_atomically(out_dir + "/work_precision.md", md.str());
 
   std::printf("reference: %s (%.3g s), checked against %s: err_probe %.2e, err_final %.2e\n", ref.description.c_str(),

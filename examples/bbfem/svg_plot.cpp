@@ -22,7 +22,7 @@ std::string escape(const std::string& s) {
 }  // namespace
 
 std::string loglog_svg(const std::vector<PlotSeries>& series, const std::string& title, const std::string& x_label,
-                       const std::string& y_label) {
+                       const std::string& y_label, const std::vector<double>& y_marks) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series)
     for (std::size_t i = 0; i < s.x.size(); ++i)
@@ -65,6 +65,14 @@ std::string loglog_svg(const std::vector<PlotSeries>& series, const std::string&
     o << "<line x1=\"" << left << "\" y1=\"" << y << "\" x2=\"" << left + pw << "\" y2=\"" << y
       << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 8 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">1e"
       << static_cast<int>(d) << "</text>\n";
+  }
+  for (double m : y_marks) {
+    if (!(m > 0) || std::log10(m) < y0 || std::log10(m) > y1) continue;
+    char label[32];
+    std::snprintf(label, sizeof label, "%g", m);
+    o << "<line x1=\"" << left << "\" y1=\"" << py(m) << "\" x2=\"" << left + pw << "\" y2=\"" << py(m)
+      << "\" stroke=\"#888\" stroke-dasharray=\"2,4\"/>\n<text x=\"" << left + 4 << "\" y=\"" << py(m) - 3
+      << "\" fill=\"#666\" font-size=\"10\">target " << label << "</text>\n";
   }
   o << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"none\" stroke=\"black\"/>\n";
