@@ -1,6 +1,7 @@
 #include "reference_cache.hpp"
 
 #include <bbfem/io/atomic_file.hpp>
+#include <bbfem/util/fnv1a.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -74,15 +75,6 @@ std::string read_bytes(const std::string& path, bool& ok) {
 
 }  // namespace
 
-std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 std::uint64_t reference_key(const Scene& scene, const std::string& reference_settings) {
   // The parsed values with defaults as well as the JSON as written, so that
   // a default that changes also changes the key.
@@ -101,7 +93,7 @@ std::uint64_t reference_key(const Scene& scene, const std::string& reference_set
     if (!ok) throw std::runtime_error(scene.mesh.path + ": cannot read the mesh file");
     text += mesh;
   }
-  return fnv1a(text.data(), text.size());
+  return fnv1a64(text.data(), text.size());
 }
 
 std::string reference_cache_dir(const std::string& given) {
@@ -136,7 +128,7 @@ std::optional<Reference> load_reference(const std::string& path, std::uint64_t k
   if (bytes.size() < sizeof kMagic + sizeof stored_sum || bytes.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0)
     return unusable("is not a bbfem reference file");
   std::memcpy(&stored_sum, bytes.data() + bytes.size() - sizeof stored_sum, sizeof stored_sum);
-  if (fnv1a(bytes.data(), bytes.size() - sizeof stored_sum) != stored_sum) return unusable("fails its checksum (corrupted)");
+  if (fnv1a64(bytes.data(), bytes.size() - sizeof stored_sum) != stored_sum) return unusable("fails its checksum (corrupted)");
   Parser in(bytes);
   char magic[8];
   std::uint32_t version = 0, times = 0, probes = 0;
@@ -175,7 +167,7 @@ void save_reference(const std::string& path, std::uint64_t key, const Reference&
   w.put_string(r.check_description);
   w.put_doubles(r.probe_u.data(), r.probe_u.size());
   w.put_doubles(r.u_final.data(), static_cast<std::size_t>(r.u_final.size()));
-  w.put(fnv1a(w.bytes.data(), w.bytes.size()));
+  w.put(fnv1a64(w.bytes.data(), w.bytes.size()));
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
   if (ec) throw std::runtime_error(path + ": cannot create the cache folder: " + ec.message());

@@ -2,7 +2,7 @@
 // per scene (a tight ARKODE run, checked against IDA) and reused by every
 // later compare of a scene with the same solution.
 //
-// The cache key is a 64-bit FNV-1a hash of everything that determines the
+// The cache key is a 64-bit FNV-1a hash (util/fnv1a.hpp) of everything that determines the
 // solution: the scene's keys other than integrator, output and compare
 // (Scene::solution_json, after --set), the bytes of a mesh or surface file,
 // and the reference's own settings (table, rtol, atol, atol_velocity). The
@@ -34,10 +34,6 @@ struct Reference {
   std::string check_description;  // the independent method it was checked against
   double check_err_probe = 0, check_err_final = 0;  // that method's errors against it
 };
-
-/// FNV-1a 64 over bytes (Fowler, Noll, Vo; offset basis 14695981039346656037,
-/// prime 1099511628211), continuing from `h`.
-std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h = 14695981039346656037ull);
 
 /// The cache key of a reference of `scene` computed by the method `reference_settings`
 /// describes (every setting that changes its numbers). Reads the mesh file, if any.

@@ -757,7 +757,9 @@ Scene parse_scene(const std::string& json_text, const std::string& source,
   if (!root.is_object()) Where(source, "").fail("expected a JSON object at the top level, got " + describe(root));
   for (const std::string& o : overrides) apply_override(root, o);
   Scene scene = read_scene(root, source, base_dir);
-  root.erase("output");  // output choices do not change the state a checkpoint holds
+  // Output choices and compare's sweeps do not change the state a checkpoint holds.
+  root.erase("output");
+  root.erase("compare");
   scene.canonical = root.dump();
   return scene;
 }
