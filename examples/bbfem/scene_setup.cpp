@@ -46,8 +46,15 @@ void set_initial_state(Problem& p) {
   const int nn = m.space.num_control_points();
   Eigen::VectorXd u(3 * nn), v(3 * nn);
   for (int n = 0; n < nn; ++n) {
-    const Vec3 r = m.space.rest_positions[n] - centroid;
-    u.segment<3>(3 * n) = init.scale.cwiseProduct(r) - r;
+    const Vec3& X = m.space.rest_positions[n];
+    Vec3 x = X;  // the initial position: twisted, then scaled about the centroid
+    if (init.twist) {
+      const InitialSpec::Twist& tw = *init.twist;
+      const double angle = tw.angle_per_length * (X - tw.point).dot(tw.axis);
+      x = tw.point + Eigen::AngleAxisd(angle, tw.axis) * (X - tw.point);
+    }
+    const Vec3 r = X - centroid;
+    u.segment<3>(3 * n) = centroid + init.scale.cwiseProduct(x - centroid) - X;
     v.segment<3>(3 * n) = init.angular_velocity ? Vec3(init.angular_velocity->cross(r)) : init.velocity;
   }
   p.u0 = restrict_to_free(m, u);

@@ -396,7 +396,7 @@ std::array<bool, 3> read_components(const json& v, const Where& at) {
 }
 
 void read_initial(const Reader& r, InitialSpec& initial) {
-  r.allow_only({"velocity", "scale"});
+  r.allow_only({"velocity", "scale", "twist"});
   if (r.has("velocity")) {
     const json& v = r["velocity"];
     const Where at = r.at().key("velocity");
@@ -412,6 +412,19 @@ void read_initial(const Reader& r, InitialSpec& initial) {
     }
   }
   r.vec3("scale", initial.scale, non_zero);
+  if (r.has("twist")) {
+    const Reader t = r.object("twist");
+    t.allow_only({"axis", "point", "angle_per_length"});
+    t.require("axis");
+    t.require("angle_per_length");
+    InitialSpec::Twist twist;
+    t.vec3("axis", twist.axis);
+    if (!(twist.axis.norm() > 0)) t.at().key("axis").fail("must be a non-zero vector");
+    twist.axis.normalize();
+    t.vec3("point", twist.point);
+    t.number("angle_per_length", twist.angle_per_length);
+    initial.twist = twist;
+  }
 }
 
 // The defaults that depend on the method, before its keys are read (also
@@ -724,6 +737,7 @@ void check_supported(const Scene& s) {
   const auto& angular = s.initial.angular_velocity;
   if (!s.initial.velocity.isZero(0) || (angular && !angular->isZero(0))) not_static("initial.velocity");
   if (s.initial.scale != Eigen::Vector3d::Ones()) not_static("initial.scale");
+  if (s.initial.twist) not_static("initial.twist");
 }
 
 }  // namespace bbfem

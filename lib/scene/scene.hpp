@@ -40,6 +40,15 @@ struct InitialSpec {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   std::optional<Eigen::Vector3d> angular_velocity;  // {"angular": [...]}
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  // initial.twist: the rest shape rotated about the line through `point`
+  // along `axis` (unit after parsing) by angle_per_length * (X - point).axis
+  // radians, before `scale` is applied (a twisted bar released from rest).
+  struct Twist {
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    double angle_per_length = 0;  // rad/m
+  };
+  std::optional<Twist> twist;
 };
 
 struct IntegratorSpec {
