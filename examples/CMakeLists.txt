@@ -9,8 +9,11 @@ add_executable(bbfem_cli
   bbfem/compare.cpp
   bbfem/svg_plot.cpp
   bbfem/outputs.cpp
-  bbfem/mesh_commands.cpp)
+  bbfem/mesh_commands.cpp
+  bbfem/stability.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
+# `bbfem stability` finds the shipped suite here when it is not next to the executable.
+target_compile_definitions(bbfem_cli PRIVATE BBFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bbfem_cli PRIVATE bbfem::integrators bbfem::scene bbfem::meshing nlohmann_json::nlohmann_json)
 target_compile_options(bbfem_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 install(TARGETS bbfem_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

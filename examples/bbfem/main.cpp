@@ -4,6 +4,7 @@
 //   bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]
 //   bbfem mesh SURFACE --out MESH [--cell-size h ...]   (CGAL Mesh_3)
 //   bbfem info MESH|SURFACE
+//   bbfem stability [--out DIR] [--cases a,b] [--methods x,y] [--timeout S] [--suite DIR]
 //
 // Every error a user can cause ends the program with status 1 and one line
 // on stderr naming the file, line or key; nothing is written before the
@@ -14,6 +15,7 @@
 #include "run_static.hpp"
 #include <bbfem/scene/scene.hpp>
 #include "scene_setup.hpp"
+#include "stability.hpp"
 
 #include <cstring>
 #include <exception>
@@ -26,6 +28,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: bbfem run SCENE.json [--out DIR] [--set key.path=value ...]\n"
     "       bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]\n"
+    "       bbfem stability [--out DIR] [--cases a,b] [--methods x,y] [--timeout S] [--suite DIR]\n"
     "       bbfem help\n";
 
 std::string usage() { return std::string(kUsage) + bbfem::cli::kMeshUsage; }
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
     const std::string command = args[0];
     args.erase(args.begin());
     if (command == "run" || command == "compare") return scene_command(command, args);
+    if (command == "stability") return bbfem::cli::stability_command(args);
     if (command == "mesh") return bbfem::cli::mesh_command(args);
     if (command == "info") return bbfem::cli::info_command(args);
     std::cerr << "bbfem: unknown command '" << command << "'\n" << usage();
