@@ -94,10 +94,10 @@ std::string cube_scene(const std::string& scale, double end) {
 }
 
 // The shipped suite, reduced: a damped inverted start must end with no
-// inverted element, an undamped mirrored (free, conservative) start must not
+// inverted element, an undamped inverted (free, conservative) start must not
 // gain energy beyond the documented 5 %, and nothing may be BAD.
 TEST_F(Stability, ReducedShippedSuiteHasNoBadOutcome) {
-  const int status = bbfem("stability --out out --cases inverted_damped,mirrored_undamped --methods implicit-euler,ida");
+  const int status = bbfem("stability --out out --cases inverted_damped,inverted_undamped --methods implicit-euler,ida");
   ASSERT_EQ(status, 0) << err_;
   const Table t = read_table(dir_ / "out/stability.csv");
   EXPECT_EQ(t.header, kHeader);
@@ -112,11 +112,11 @@ TEST_F(Stability, ReducedShippedSuiteHasNoBadOutcome) {
       EXPECT_EQ(row.at("outcome"), "PASS") << row.at("message");
       EXPECT_EQ(row.at("inverted_end"), "0");
     }
-    if (row.at("case") != "mirrored_undamped" || row.at("outcome") != "PASS") continue;
+    if (row.at("case") != "inverted_undamped" || row.at("outcome") != "PASS") continue;
     // Energy growth of the undamped run from its own energy.csv, the bound of
     // the README: max_t (total - total(0)) <= 0.05 x max(kinetic + elastic).
     std::istringstream energy(
-        slurp(dir_ / "out/runs/mirrored_undamped" / (row.at("method") + "-" + row.at("variant")) / "energy.csv"));
+        slurp(dir_ / "out/runs/inverted_undamped" / (row.at("method") + "-" + row.at("variant")) / "energy.csv"));
     std::string line;
     std::getline(energy, line);
     ASSERT_EQ(line, "t,kinetic,elastic,gravity,external_work,dissipated,total");
@@ -175,6 +175,38 @@ TEST_F(Stability, BadOptionsAreOneErrorLine) {
   EXPECT_EQ(bbfem("stability --out out --timeout -1"), 1);
   EXPECT_NE(err_.find("--timeout"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// initial.twist against its closed form: a quarter turn per metre about
+// the line through (0, 0.05, 0.05) along x takes the corner (1, 0.1, 0) of a
+// 1 x 0.1 x 0.1 bar to (1, 0.1, 0.1), so u = (0, 0, 0.1) at t = 0, and the
+// clamped end (x = 0) is not turned.
+TEST_F(Stability, InitialTwistIsARotationGrowingAlongTheAxis) {
+  std::ofstream(dir_ / "twist.json") << R"({"mesh": {"box": {"size": [1, 0.1, 0.1], "cells": [4, 1, 1]}},
+  "material": {"model": "corotational", "young": 1e6, "poisson": 0.3, "density": 1000},
+  "initial": {"twist": {"axis": [2, 0, 0], "point": [0, 0.05, 0.05], "angle_per_length": 1.5707963267948966}},
+  "integrator": {"method": "implicit-euler", "dt": 0.01}, "time": {"end": 0.01, "output_every": 0.01},
+  "probes": [{"name": "end", "point": [1, 0.1, 0]}, {"name": "root", "point": [0, 0.1, 0]}]})";
+  ASSERT_EQ(bbfem("run twist.json --out out"), 0) << err_;
+  std::istringstream probes(slurp(dir_ / "out/probes.csv"));
+  std::string line;
+  std::getline(probes, line);
+  std::map<std::string, std::vector<double>> at0;
+  while (std::getline(probes, line)) {
+    const std::vector<std::string> c = split(line);
+    if (std::stod(c[0]) == 0) at0[c[1]] = {std::stod(c[2]), std::stod(c[3]), std::stod(c[4])};
+  }
+  ASSERT_EQ(at0.size(), 2u);
+  EXPECT_NEAR(at0["end"][0], 0, 1e-12);
+  EXPECT_NEAR(at0["end"][1], 0, 1e-12);
+  EXPECT_NEAR(at0["end"][2], 0.1, 1e-12);
+  for (double x : at0["root"]) EXPECT_NEAR(x, 0, 1e-12);
+  // A zero axis is an error naming the key.
+  std::ofstream(dir_ / "bad.json") << R"({"mesh": {"box": {"size": [1, 0.1, 0.1], "cells": [4, 1, 1]}},
+  "initial": {"twist": {"axis": [0, 0, 0], "angle_per_length": 1}},
+  "integrator": {"method": "implicit-euler", "dt": 0.01}, "time": {"end": 0.01, "output_every": 0.01}})";
+  EXPECT_EQ(bbfem("run bad.json --out out2"), 1);
+  EXPECT_NE(err_.find("initial.twist.axis"), std::string::npos) << err_;
 }
 
 }  // namespace

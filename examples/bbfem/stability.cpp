@@ -54,6 +54,7 @@
 #include <nlohmann/json.hpp>
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <fcntl.h>
 #include <unistd.h>
@@ -268,7 +269,7 @@ std::vector<Run> runs_for(const Scene& scene, const CaseChecks& c, const std::ve
   if (wanted("generalized-alpha"))
     runs.push_back({"generalized-alpha", "rho_inf=0.9", {{"method", "generalized-alpha"}, {"dt", dt}, {"rho_inf", 0.9}}});
   if (wanted("ida"))
-    runs.push_back({"ida", "max_order=5", {{"method", "ida"}, {"rtol", c.rtol}, {"atol", c.atol}, {"max_order", 5}}});
+    runs.push_back({"ida", "max_order=2", {{"method", "ida"}, {"rtol", c.rtol}, {"atol", c.atol}, {"max_order", 2}}});
   if (wanted("arkode"))
     runs.push_back({"arkode", "ESDIRK436L2SA_6_3_4",
                     {{"method", "arkode"}, {"rtol", c.rtol}, {"atol", c.atol}, {"table", "ARKODE_ESDIRK436L2SA_6_3_4"}}});
@@ -296,6 +297,7 @@ ChildResult run_child(const std::vector<std::string>& args, const std::string& o
     const int o = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int e = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (o < 0 || e < 0) _exit(126);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // no run outlives an interrupted suite
     dup2(o, 1);
     dup2(e, 2);
     execv("/proc/self/exe", argv.data());
@@ -373,6 +375,16 @@ std::string error_line(const std::string& err_file) {
   std::string line, last;
   while (std::getline(in, line))
     if (line.rfind("error: ", 0) == 0) last = line.substr(7);
+  return last;
+}
+
+/// The child's last progress line ("bbfem: t = ... of ..."), to tell a slow
+/// run from a stuck one when it is killed at the timeout.
+std::string last_progress(const std::string& err_file) {
+  std::ifstream in(err_file);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.rfind("bbfem: t = ", 0) == 0) last = line.substr(7);
   return last;
 }
 
@@ -590,6 +602,8 @@ void assess(const Case& c, const CaseData& d, const ChildResult& child, const st
   if (child.timed_out) {
     r.outcome = "BAD";
     r.message = "hang: killed after the timeout of " + fmt(child.wall) + " s";
+    const std::string progress = last_progress(err_file);
+    if (!progress.empty()) r.message += " (last progress: " + progress + ")";
   } else if (child.signal) {
     r.outcome = "BAD";
     r.message = std::string("crash: ended by signal ") + std::to_string(child.signal) + " (" + strsignal(child.signal) + ")";
