@@ -54,7 +54,8 @@ void set_initial_state(Problem& p) {
       x = tw.point + Eigen::AngleAxisd(angle, tw.axis) * (X - tw.point);
     }
     const Vec3 r = X - centroid;
-    u.segment<3>(3 * n) = centroid + init.scale.cwiseProduct(x - centroid) - X;
+    // Written so that scale 1 and no twist give exactly u = 0.
+    u.segment<3>(3 * n) = init.scale.cwiseProduct(x - centroid) - r;
     v.segment<3>(3 * n) = init.angular_velocity ? Vec3(init.angular_velocity->cross(r)) : init.velocity;
   }
   p.u0 = restrict_to_free(m, u);

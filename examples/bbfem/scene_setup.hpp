@@ -27,6 +27,8 @@ struct Problem {
   /// shape about its centroid, and initial.velocity (uniform, or angular
   /// about the centroid). Both maps are affine, so evaluating them at the
   /// control points' rest positions gives the exact BB coefficients.
+  /// initial.twist (applied first) is not affine: its rotation evaluated at
+  /// the control points approximates the twisted shape (exact at vertices).
   Eigen::VectorXd u0, v0;
   double seconds_setup = 0;
 };
