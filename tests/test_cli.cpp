@@ -542,7 +542,7 @@ TEST_F(Cli, StrainBeyondItsBoundIsADivergence) {
 TEST_F(Cli, EnergyGrowthOfAnUndampedRunIsADivergence) {
   // BDF3 is not A-stable: on the imaginary axis of an undamped structure
   // its unresolved modes grow (why IDA's max_order defaults to 2). A
-  // vibrating cantilever at loose tolerance gains more than half its energy
+  // vibrating cantilever at loose tolerance gains more than 5 % of its energy
   // with atol_velocity = atol (measured: steps of 2 ms). Its default here,
   // 48 times larger, lets IDA take steps of 0.3 s, where BDF3 damps those
   // modes instead (measured: the energy falls by a quarter in 5 s).
@@ -564,7 +564,9 @@ TEST_F(Cli, EnergyGrowthOfAnUndampedRunIsADivergence) {
   const Table e(slurp(dir_ / "out/energy.csv"), kEnergyHeader);
   ASSERT_GE(e.size(), 2u);
   EXPECT_LT(e(e.size() - 1, "t"), 5.0);
-  EXPECT_GT(e(e.size() - 1, "total") - e(0, "total"), 0.5 * e(0, "total"));
+  // Stopped at the first output beyond the bound: 5 % of the largest energy
+  // in play, at least the initial kinetic energy.
+  EXPECT_GT(e(e.size() - 1, "total") - e(0, "total"), 0.05 * e(0, "total"));
   // The same scene with the default BDF2 completes.
   const Result ok = bbfem("run scene.json --out out2 --set integrator.max_order=2 --set time.end=1");
   EXPECT_EQ(ok.status, 0) << ok.err;

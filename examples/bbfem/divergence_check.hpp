@@ -9,8 +9,10 @@
 //     in energy.csv) exceeds max_energy_growth * E_ref + energy_floor, with
 //     E_ref the largest kinetic + elastic + |gravity| + |external_work| seen
 //     so far. The integrators conserve total to their tolerance (implicit
-//     Euler and BDF lose energy), so growth of half the energy in play is
-//     energy made by the integration, not by the physics.
+//     Euler and BDF lose energy), so growth of 5 % of the energy in play is
+//     energy made by the integration, not by the physics, and a result that
+//     cannot be trusted (an amplitude some 2.5 % too large): the run fails
+//     and says to shorten the step or tighten the tolerances.
 #pragma once
 
 #include <bbfem/fem/model.hpp>
@@ -22,7 +24,7 @@ namespace bbfem::cli {
 
 struct DivergenceLimits {
   double max_strain = 10;          // 1000 % strain
-  double max_energy_growth = 0.5;  // fraction of E_ref
+  double max_energy_growth = 0.05;  // fraction of E_ref
   double energy_floor = 1e-12;     // J, so that a body at rest never trips the energy check
 };
 

@@ -114,6 +114,12 @@ struct Reference {
 
 struct CaseChecks {
   double rtol = 1e-3, atol = 1e-6;
+  // ida / arkode: the step budget of one run (integrator.max_steps) is this
+  // many times the fixed-step methods' step count (time.end / dt). An
+  // adaptive run that needs more ends with the program's clean "step budget
+  // spent" failure, a CLEAN-FAIL that says the method costs too much there,
+  // instead of running into the timeout.
+  double step_factor = 50;
   std::optional<double> max_u;
   double energy_growth = 0.05;
   bool no_inverted_end = false;
@@ -160,10 +166,14 @@ ProbePair read_pair(const json& j, const std::string& path, const std::string& k
 
 void read_checks(const json& j, const std::string& path, const std::string& key, CaseChecks& c) {
   allow_only(j, path, key,
-             {"rtol", "atol", "max_u", "energy_growth", "no_inverted_end", "probe_distance", "untwist",
+             {"rtol", "atol", "step_factor", "max_u", "energy_growth", "no_inverted_end", "probe_distance", "untwist",
               "reference", "about"});
   if (j.contains("rtol")) c.rtol = number(j["rtol"], path, key + ".rtol");
   if (j.contains("atol")) c.atol = number(j["atol"], path, key + ".atol");
+  if (j.contains("step_factor")) {
+    c.step_factor = number(j["step_factor"], path, key + ".step_factor");
+    if (!(c.step_factor >= 1 && c.step_factor <= 1e6)) manifest_error(path, key + ".step_factor", "expected a number in [1, 1e6]");
+  }
   if (j.contains("max_u")) c.max_u = number(j["max_u"], path, key + ".max_u");
   if (j.contains("energy_growth")) c.energy_growth = number(j["energy_growth"], path, key + ".energy_growth");
   if (j.contains("no_inverted_end")) {
@@ -261,6 +271,8 @@ struct Run {
 std::vector<Run> runs_for(const Scene& scene, const CaseChecks& c, const std::vector<std::string>& methods) {
   auto wanted = [&](const std::string& m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
   const double dt = scene.integrator.dt;
+  const double budget = std::ceil(c.step_factor * std::ceil(scene.time.end / dt - 1e-9));
+  const int max_steps = static_cast<int>(std::min(budget, 1e9));
   std::vector<Run> runs;
   if (wanted("implicit-euler")) {
     runs.push_back({"implicit-euler", "linearized", {{"method", "implicit-euler"}, {"dt", dt}, {"newton", "linearized"}}});
@@ -269,10 +281,14 @@ std::vector<Run> runs_for(const Scene& scene, const CaseChecks& c, const std::ve
   if (wanted("generalized-alpha"))
     runs.push_back({"generalized-alpha", "rho_inf=0.9", {{"method", "generalized-alpha"}, {"dt", dt}, {"rho_inf", 0.9}}});
   if (wanted("ida"))
-    runs.push_back({"ida", "max_order=2", {{"method", "ida"}, {"rtol", c.rtol}, {"atol", c.atol}, {"max_order", 2}}});
+    runs.push_back({"ida", "max_order=2", {{"method", "ida"}, {"rtol", c.rtol}, {"atol", c.atol}, {"max_order", 2}, {"max_steps", max_steps}}});
   if (wanted("arkode"))
     runs.push_back({"arkode", "ESDIRK436L2SA_6_3_4",
-                    {{"method", "arkode"}, {"rtol", c.rtol}, {"atol", c.atol}, {"table", "ARKODE_ESDIRK436L2SA_6_3_4"}}});
+                    {{"method", "arkode"},
+                     {"rtol", c.rtol},
+                     {"atol", c.atol},
+                     {"table", "ARKODE_ESDIRK436L2SA_6_3_4"},
+                     {"max_steps", max_steps}}});
   return runs;
 }
 
