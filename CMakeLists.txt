@@ -25,6 +25,8 @@ if(BBFEM_TOP_LEVEL)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(bbfemSanitize)  # BBFEM_SANITIZE, before any target
+include(bbfemWarnings)  # bbfem_warnings(), BBFEM_WERROR
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(KLU REQUIRED)
@@ -79,6 +81,12 @@ endif()
 if(BBFEM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(BBFEM_SANITIZE)
+  # A sanitized library needs the sanitizer runtime wherever it is linked,
+  # also in a project that uses the installed package.
+  target_link_options(bbfem_materials INTERFACE -fsanitize=${BBFEM_SANITIZE})
 endif()
 
 # Install and export per component (core, integrators, meshing, scene):

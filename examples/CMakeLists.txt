@@ -12,13 +12,14 @@ add_executable(bbfem_cli
   bbfem/mesh_commands.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
 target_link_libraries(bbfem_cli PRIVATE bbfem::integrators bbfem::scene bbfem::meshing nlohmann_json::nlohmann_json)
-target_compile_options(bbfem_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+bbfem_warnings(bbfem_cli)
 install(TARGETS bbfem_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Teaching programs: one idea each, each run as a test.
 foreach(example squashed_cube twisted_bar cantilever_vibration)
   add_executable(${example} teaching/${example}.cpp)
   target_link_libraries(${example} PRIVATE bbfem::integrators bbfem::scene bbfem::meshing)
+  bbfem_warnings(${example})
   if(BBFEM_BUILD_TESTS)
     # Each runs in its own fresh folder, build/examples/test-output/<name>,
     # so that what it writes (twisted_bar_out/ ...) stays out of build/.

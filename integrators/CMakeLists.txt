@@ -12,4 +12,4 @@ set_target_properties(bbfem_integrators PROPERTIES EXPORT_NAME integrators POSIT
 target_link_libraries(bbfem_integrators PUBLIC bbfem::bbfem PRIVATE
   SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse
   SUNDIALS::sunlinsolklu SUNDIALS::sunnonlinsolnewton)
-target_compile_options(bbfem_integrators PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+bbfem_warnings(bbfem_integrators)

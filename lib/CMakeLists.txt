@@ -7,14 +7,12 @@
 #   bbfem_scene    scene/: the JSON scene file onto plain C++ values
 #   bbfem_meshing  meshing/: surface meshes to tet meshes (CGAL Mesh_3 when
 #                  BBFEM_WITH_CGAL, else a clear error at run time)
-set(BBFEM_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
-
 add_library(bbfem)
 add_library(bbfem::bbfem ALIAS bbfem)
 target_include_directories(bbfem PUBLIC
   $<BUILD_INTERFACE:${BBFEM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bbfem PUBLIC bbfem::materials Eigen3::Eigen PRIVATE KLU::KLU CHOLMOD::CHOLMOD)
-target_compile_options(bbfem PRIVATE ${BBFEM_WARNINGS})
+bbfem_warnings(bbfem)
 set_target_properties(bbfem PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(BBFEM_WITH_HYPRE)
   target_link_libraries(bbfem PRIVATE HYPRE::HYPRE)
@@ -41,12 +39,12 @@ set_target_properties(bbfem_scene PROPERTIES EXPORT_NAME scene POSITION_INDEPEND
 # build only, so the exported (static) bbfem::scene does not name it and
 # find_package(bbfem COMPONENTS scene) does not need it.
 target_link_libraries(bbfem_scene PUBLIC bbfem::bbfem PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
-target_compile_options(bbfem_scene PRIVATE ${BBFEM_WARNINGS})
+bbfem_warnings(bbfem_scene)
 add_subdirectory(scene)
 
 add_library(bbfem_meshing)
 add_library(bbfem::meshing ALIAS bbfem_meshing)
 set_target_properties(bbfem_meshing PROPERTIES EXPORT_NAME meshing POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(bbfem_meshing PUBLIC bbfem::bbfem)
-target_compile_options(bbfem_meshing PRIVATE ${BBFEM_WARNINGS})
+bbfem_warnings(bbfem_meshing)
 add_subdirectory(meshing)

@@ -7,5 +7,5 @@ add_library(bbfem::materials ALIAS bbfem_materials)
 target_include_directories(bbfem_materials PUBLIC
   $<BUILD_INTERFACE:${BBFEM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bbfem_materials PUBLIC Eigen3::Eigen)
-target_compile_options(bbfem_materials PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+bbfem_warnings(bbfem_materials)
 set_target_properties(bbfem_materials PROPERTIES EXPORT_NAME materials POSITION_INDEPENDENT_CODE ON)

@@ -5,6 +5,7 @@ foreach(src ${BBFEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE bbfem::integrators bbfem::scene bbfem::meshing GTest::gtest_main)
+  bbfem_warnings(${name})
   if(name MATCHES "^test_cli")
     target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)  # reads stats.json
     if(TARGET bbfem_cli)
