@@ -1070,7 +1070,9 @@ TEST_F(Cli, StaticLoadStepsAndCutsAreCounted) {
   ASSERT_EQ(path.size(), static_cast<std::size_t>(2 + cuts));
   bool half = false;
   for (std::size_t i = 0; i < path.size(); ++i) {
-    if (i > 0) EXPECT_GT(path(i, "load_factor"), path(i - 1, "load_factor"));
+    if (i > 0) {
+      EXPECT_GT(path(i, "load_factor"), path(i - 1, "load_factor"));
+    }
     EXPECT_LE(path(i, "newton_iterations"), 15);
     half = half || path(i, "load_factor") == 0.5;
   }

@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
   }
   Eigen::VectorXd u = restrict_to_free(model, u_full), v = Eigen::VectorXd::Zero(model.num_free());
 
-  ImplicitEuler euler(system, {0.01, false, 1e-8, 20});
+  ImplicitEulerOptions options;  // the linearized scheme, tol 1e-8, 20 iterations
+  options.dt = 0.01;
+  ImplicitEuler euler(system, options);
   double height = 0;
   for (int step = 1; step <= 400; ++step) {
     euler.step(u, v);

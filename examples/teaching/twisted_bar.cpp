@@ -70,7 +70,10 @@ int main(int argc, char** argv) {
   std::vector<std::pair<double, std::string>> frames;
   const double dt = 0.002;
   const int steps = 1000, last = 100;  // 2 s; "untwisted": over the last 0.2 s
-  ImplicitEuler euler(system, {dt, true, 1e-8, 20});
+  ImplicitEulerOptions options;  // full Newton, tol 1e-8, 20 iterations
+  options.dt = dt;
+  options.full_newton = true;
+  ImplicitEuler euler(system, options);
   std::printf("t = 0.00  end angle %+7.2f deg\n", angle);
   double largest_late = 0;  // the largest |end angle| over the last 0.2 s
   for (int step = 1; step <= steps; ++step) {
