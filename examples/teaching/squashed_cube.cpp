@@ -47,9 +47,9 @@ int main(int argc, char** argv) {
   }
   Eigen::VectorXd u = restrict_to_free(model, u_full), v = Eigen::VectorXd::Zero(model.num_free());
 
-  ImplicitEulerOptions options;  // the linearized scheme, tol 1e-8, 20 iterations
-  options.dt = 0.01;
-  ImplicitEuler euler(system, options);
+  ImplicitEulerOptions stepping;  // the linearized scheme, tol 1e-8, 20 iterations
+  stepping.dt = 0.01;
+  ImplicitEuler euler(system, stepping);
   double height = 0;
   for (int step = 1; step <= 400; ++step) {
     euler.step(u, v);

@@ -70,10 +70,10 @@ int main(int argc, char** argv) {
   std::vector<std::pair<double, std::string>> frames;
   const double dt = 0.002;
   const int steps = 1000, last = 100;  // 2 s; "untwisted": over the last 0.2 s
-  ImplicitEulerOptions options;  // full Newton, tol 1e-8, 20 iterations
-  options.dt = dt;
-  options.full_newton = true;
-  ImplicitEuler euler(system, options);
+  ImplicitEulerOptions stepping;  // full Newton, tol 1e-8, 20 iterations
+  stepping.dt = dt;
+  stepping.full_newton = true;
+  ImplicitEuler euler(system, stepping);
   std::printf("t = 0.00  end angle %+7.2f deg\n", angle);
   double largest_late = 0;  // the largest |end angle| over the last 0.2 s
   for (int step = 1; step <= steps; ++step) {
