@@ -43,20 +43,6 @@ Model bar(MaterialSpec::Model kind) {
   return make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2, material(kind, 1e6), {wall()});
 }
 
-/// A smooth start (modal amplitudes falling like 1 / omega^2): the linear
-/// static shape under `scale` times the gravity load, at rest. Released
-/// under gravity, the bar swings through its rest shape.
-Eigen::VectorXd static_shape(const Model& model, double scale) {
-  CscMatrix K;
-  assemble_stiffness(model, K);
-  auto klu = make_klu_solver();
-  klu->analyze(K);
-  klu->factor(K);
-  Eigen::VectorXd u = scale * gravity(model);
-  klu->solve(u);
-  return u;
-}
-
 TEST(GeneralizedAlpha, ParametersFromRhoInf) {
   // rho_inf = 1: Newmark's average acceleration (gamma = 1/2, beta = 1/4,
   // no dissipation); rho_inf = 0: asymptotic annihilation (Chung & Hulbert
