@@ -34,6 +34,19 @@ MechanicalOptions corotational(bool exact, double damping = 0.0) {
   return o;
 }
 
+/// Implicit Euler's leading options, set by member (a braced list that stops
+/// before the last members trips -Wmissing-field-initializers).
+ImplicitEulerOptions euler_options(double dt, bool full_newton, double tol, int max_iterations,
+                                   const StepControl& control = {}) {
+  ImplicitEulerOptions o;
+  o.dt = dt;
+  o.full_newton = full_newton;
+  o.tol = tol;
+  o.max_iterations = max_iterations;
+  o.control = control;
+  return o;
+}
+
 /// A cantilever 1 x 0.2 x 0.2 clamped at x = 0, P2.
 struct Cantilever {
   Model model;
@@ -70,7 +83,7 @@ TEST(ImplicitEuler, LinearizedIsEquation2111AndTheFirstFullNewtonIteration) {
   K.multiply(v0, Kv);
   const Eigen::VectorXd dv = A.to_dense().lu().solve(h * (s.external_force() - f) - h * h * Kv);
 
-  ImplicitEuler lin(s, {h, false, 1e-8, 20});
+  ImplicitEuler lin(s, euler_options(h, false, 1e-8, 20));
   Eigen::VectorXd u1 = u0, v1 = v0;
   lin.step(u1, v1);
   EXPECT_LT((v1 - (v0 + dv)).norm(), 1e-10 * dv.norm());
@@ -79,7 +92,7 @@ TEST(ImplicitEuler, LinearizedIsEquation2111AndTheFirstFullNewtonIteration) {
   // Full Newton stopped after its first iteration (tol just under 1) takes
   // the same step (its line search accepts the full step when the residual
   // decreases, as it does here).
-  ImplicitEuler full(s, {h, true, 0.999, 20});
+  ImplicitEuler full(s, euler_options(h, true, 0.999, 20));
   Eigen::VectorXd u2 = u0, v2 = v0;
   full.step(u2, v2);
   ASSERT_EQ(full.stats().iterations_per_step.back(), 1);
@@ -92,7 +105,7 @@ TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
     Cantilever c;
     MechanicalSystem s(c.model, corotational(exact), c.gravity);
     // The tangent's own convergence needs a matrix at every iteration.
-    ImplicitEulerOptions o{0.01, true, 1e-12, 30};
+    ImplicitEulerOptions o = euler_options(0.01, true, 1e-12, 30);
     o.lag_ratio = 0;
     ImplicitEuler euler(s, o);
     Eigen::VectorXd u = Eigen::VectorXd::Zero(s.size()), v = u;
@@ -168,7 +181,7 @@ TEST_P(InversionRecovery, DampedCubeReturnsToItsRestShape) {
     u_full.segment<3>(3 * k) = Vec3(0, 0, (z_scale - 1) * r.z());
   }
   Eigen::VectorXd u = restrict_to_free(m, u_full), v = Eigen::VectorXd::Zero(m.num_free());
-  ImplicitEuler euler(s, {0.01, false, 1e-8, 20});
+  ImplicitEuler euler(s, euler_options(0.01, false, 1e-8, 20));
   std::vector<int> svd_per_step;
   const double e0 = shape_error(m, u);
   for (int step = 0; step < 400; ++step) {
@@ -200,7 +213,7 @@ TEST(ImplicitEuler, UndampedEnergyNeverIncreases) {
     u_full.segment<3>(3 * k) = Vec3(0.1 * X.x(), 0, 0.3 * (X.x() - 0.5) * (X.x() - 0.5));
   }
   Eigen::VectorXd u = restrict_to_free(m, u_full), v = Eigen::VectorXd::Zero(m.num_free());
-  ImplicitEuler euler(s, {0.005, true, 1e-10, 20});
+  ImplicitEuler euler(s, euler_options(0.005, true, 1e-10, 20));
   double previous = s.elastic_energy(u);
   const double e0 = previous;
   for (int step = 0; step < 200; ++step) {
@@ -228,7 +241,7 @@ TEST(ImplicitEuler, SpinningFreeBarKeepsItsLength) {
     const Eigen::VectorXd uf = expand_from_free(m, u);
     return ((m.mesh.vertices[10] + uf.segment<3>(30)) - (m.mesh.vertices[0] + uf.segment<3>(0))).norm();
   };
-  ImplicitEuler euler(s, {0.002, false, 1e-8, 20});
+  ImplicitEuler euler(s, euler_options(0.002, false, 1e-8, 20));
   double worst = 0, angle = 0;
   Vec3 previous_axis = Vec3::UnitX();
   for (int step = 0; step < 1500; ++step) {  // 3 s: about 3 turns less numerical damping
@@ -296,7 +309,7 @@ TEST(ImplicitEuler, StiffBodyNearEquilibriumConvergesOnItsRoundOff) {
   const Model m = make_model(box_mesh(Vec3(1, 0.1, 0.1), {10, 1, 1}), 2, steel, {wall});
   const Eigen::VectorXd g = restrict_to_free(m, gravity_load(m, Vec3(0, 0, -9.81)));
   MechanicalSystem s(m, corotational(true), g);
-  ImplicitEulerOptions o{0.1, true, 1e-8, 20, strict()};
+  ImplicitEulerOptions o = euler_options(0.1, true, 1e-8, 20, strict());
   Eigen::VectorXd u = Eigen::VectorXd::Zero(s.size()), v = u;
   {
     ImplicitEulerOptions relative_only = o;
@@ -334,7 +347,7 @@ TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
     return o;
   };
   {
-    ImplicitEuler euler(c.system, every_iteration({0.01, true, 1e-8, 20, strict()}));
+    ImplicitEuler euler(c.system, every_iteration(euler_options(0.01, true, 1e-8, 20, strict())));
     State s{0.0, c.u0, c.zero};
     try {
       euler.step_to(s, 0.3);
@@ -345,7 +358,7 @@ TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
       EXPECT_EQ(euler.summary().convergence_failures, 1);
     }
   }
-  ImplicitEuler euler(c.system, every_iteration({0.01, true, 1e-8, 20}));
+  ImplicitEuler euler(c.system, every_iteration(euler_options(0.01, true, 1e-8, 20)));
   State s{0.0, c.u0, c.zero};
   euler.step_to(s, 0.3);
   const IntegratorSummary st = euler.summary();
@@ -360,7 +373,7 @@ TEST(ImplicitEuler, InvertedStartRecoversByCutting) {
 
   // The lagged default recovers too, to the same state within Newton's
   // tolerance's effect on 30 steps.
-  ImplicitEuler lagged(c.system, ImplicitEulerOptions{0.01, true, 1e-8, 20});
+  ImplicitEuler lagged(c.system, euler_options(0.01, true, 1e-8, 20));
   State l{0.0, c.u0, c.zero};
   lagged.step_to(l, 0.3);
   const IntegratorSummary sl = lagged.summary();
@@ -391,7 +404,7 @@ TEST_P(MirroredRecovery, FullNewtonAtDt0005CompletesAndRecoversTheShape) {
   const bool exact_reflection = scale.cwiseAbs() == Vec3::Ones();
   ScaledCube c(scale);
   const double e0 = shape_error(c.model, c.u0);
-  ImplicitEuler euler(c.system, {0.005, true, 1e-8, 20});
+  ImplicitEuler euler(c.system, euler_options(0.005, true, 1e-8, 20));
   State s{0.0, c.u0, c.zero};
   std::vector<double> times;
   integrate(euler, s, output_times(0.0, 3.0, 0.25), [&](const State& state, const TimeIntegrator&) {
@@ -448,7 +461,7 @@ TEST(ImplicitEuler, LinearizedSchemeStaysBoundedFromAMirroredStart) {
   std::printf("linearized, exact tangent by hand: largest |u| %.3g m in 20 steps\n", worst);
   EXPECT_GT(worst, 10.0);  // a 1 m cube (measured 27.6 m)
 
-  ImplicitEuler euler(c.system, {h, false, 1e-8, 20});
+  ImplicitEuler euler(c.system, euler_options(h, false, 1e-8, 20));
   EXPECT_EQ(euler.tangent(), CorotationTangent::semidefinite);
   State s{0.0, c.u0, c.zero};
   double largest = 0;

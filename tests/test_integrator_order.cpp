@@ -81,7 +81,9 @@ double measure_order(const char* name, const Mode& mode, const Run& run, const s
 
 double implicit_euler_error(const Mode& m, int N) {
   MechanicalSystem s(m.model, MechanicalOptions{}, Eigen::VectorXd::Zero(m.model.num_free()));
-  ImplicitEuler euler(s, {m.period() / N, false, 1e-8, 20});
+  ImplicitEulerOptions stepping;  // the linearized scheme
+  stepping.dt = m.period() / N;
+  ImplicitEuler euler(s, stepping);
   Eigen::VectorXd u = m.phi, v = Eigen::VectorXd::Zero(u.size());
   for (int k = 0; k < N; ++k) euler.step(u, v);
   return m.error(u, v);

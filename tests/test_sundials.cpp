@@ -438,7 +438,11 @@ TEST(Sundials, IdaArkodeAndImplicitEulerAgreeOnALargeRotationRun) {
   // fast modes' velocities to each integrator's own damping, 5e-5 apart).
   Eigen::VectorXd u_eul = bar.zero, v_eul = bar.zero;
   auto klu = make_klu_solver();
-  ImplicitEuler euler(bar.system, {1e-4, true, 1e-10, 20});
+  ImplicitEulerOptions stepping;  // full Newton, 20 iterations
+  stepping.dt = 1e-4;
+  stepping.full_newton = true;
+  stepping.tol = 1e-10;
+  ImplicitEuler euler(bar.system, stepping);
   const long before = rotations();
   for (int k = 0; k < 2000; ++k) euler.step(u_eul, v_eul);
   rot_eul = rotations() - before;
@@ -552,7 +556,10 @@ TEST(Sundials, DissipatedEnergyClosesTheEnergyBalanceOfDampedSteppers) {
   // dissipation comes on top, so the balance only decreases.
   auto klu = make_klu_solver();
   const double h = 0.005;
-  ImplicitEuler euler(bar.system, {h, true, 1e-8, 20});
+  ImplicitEulerOptions stepping;  // full Newton, tol 1e-8, 20 iterations
+  stepping.dt = h;
+  stepping.full_newton = true;
+  ImplicitEuler euler(bar.system, stepping);
   Eigen::VectorXd u = bar.zero, v = bar.zero;
   double dissipated = 0;
   for (int k = 0; k < 20; ++k) {
