@@ -269,7 +269,9 @@ TEST(GeneralizedAlpha, ConservesTheEnergyOfALinearSystemWithRhoInfOne) {
       std::printf("damping %.1f rho_inf %.1f: largest |balance| %.3e of energy %.3e (lowest %.3e), dissipated %.3e\n",
                   damping, rho, drift, scale, lowest, ga.dissipated());
       EXPECT_EQ(ga.summary().steps, 1000);
-      if (damping > 0) EXPECT_GT(ga.dissipated(), 0.2 * scale);  // measured 0.28
+      if (damping > 0) {
+        EXPECT_GT(ga.dissipated(), 0.2 * scale);  // measured 0.28
+      }
       // Measured at rho_inf = 1: 4.1e-13 and 2.8e-13 of the energy.
       if (rho == 1.0) EXPECT_LT(drift, 1e-11 * scale) << damping;
       // rho_inf = 0.9, undamped: the numerical dissipation (not booked)
@@ -305,7 +307,9 @@ TEST(GeneralizedAlpha, ConservesTheMomentaOfASpinningBodyWithRhoInfOne) {
     EXPECT_LT(L.linear.norm(), 1e-9 * L0.angular.norm());
     // Measured: 2.6e-15 at rho_inf = 1; 1.4e-4 at 0.9, whose
     // dissipation of the high modes takes angular momentum with it.
-    if (rho == 1.0) EXPECT_LT(dL, 1e-10);
+    if (rho == 1.0) {
+      EXPECT_LT(dL, 1e-10);
+    }
   }
 }
 

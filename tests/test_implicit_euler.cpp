@@ -138,8 +138,9 @@ TEST(ImplicitEuler, FullNewtonConvergesQuadraticallyWithTheExactTangent) {
       // Quadratic: once the residual is small, each iteration squares it
       // (up to a bounded constant), so it takes few iterations.
       for (std::size_t k = 1; k < r.size(); ++k)
-        if (r[k - 1] / r[0] < 1e-2 && r[k] > 1e-14 * r[0])
+        if (r[k - 1] / r[0] < 1e-2 && r[k] > 1e-14 * r[0]) {
           EXPECT_LT((r[k] / r[0]) / std::pow(r[k - 1] / r[0], 2), 1e3) << "iteration " << k;
+        }
       EXPECT_LE(r.size(), 7u);
     }
   }

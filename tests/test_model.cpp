@@ -71,7 +71,9 @@ TEST_P(Assembly, MatchesDenseSumWithPartiallyClampedNodes) {
     for (int b = 0; b < K.n; ++b) {
       structural += coupled(free[a], free[b]);
       // every numerical nonzero of the reference is reached by a coupling
-      if (ref(free[a], free[b]) != 0) ASSERT_TRUE(coupled(free[a], free[b])) << a << ", " << b;
+      if (ref(free[a], free[b]) != 0) {
+        ASSERT_TRUE(coupled(free[a], free[b])) << a << ", " << b;
+      }
     }
   ASSERT_EQ(K.nonzeros(), static_cast<int>(K.values.size()));
   EXPECT_EQ(K.nonzeros(), structural);
