@@ -38,8 +38,12 @@ add_test(NAME package_unknown_component COMMAND bash ${script} unknown
 set_tests_properties(package_library_use package_unknown_component PROPERTIES
   FIXTURES_REQUIRED bbfem_package)
 set_tests_properties(package_core_consumer PROPERTIES FIXTURES_REQUIRED bbfem_package_core)
+set(package_timeout 120)
+if(BBFEM_SANITIZE)
+  set(package_timeout 1800)  # sanitized programs run 10-100 times slower
+endif()
 set_tests_properties(package_install package_install_core package_library_use package_core_consumer
-  package_unknown_component PROPERTIES ENVIRONMENT CMAKE=${CMAKE_COMMAND} TIMEOUT 120)
+  package_unknown_component PROPERTIES ENVIRONMENT CMAKE=${CMAKE_COMMAND} TIMEOUT ${package_timeout})
 add_test(NAME package_umbrella_complete COMMAND bash ${script} umbrella ${PROJECT_SOURCE_DIR})
 
 find_program(BBFEM_DOXYGEN doxygen)
