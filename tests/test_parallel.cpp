@@ -38,7 +38,6 @@ bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
 }
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 /// A box whose tets are renumbered at random, so that element order says
 /// nothing about position (as for meshes from a mesher).
@@ -262,7 +261,7 @@ TEST(ThreadCountIndependence, CholmodSolvesKeepTheCallersThreadCount) {
   assemble_mass(model, M);
   for (std::size_t k = 0; k < K.values.size(); ++k) K.values[k] += 1e3 * M.values[k];  // SPD
   auto solver = make_cholmod_solver();
-  solver->analyze(K, MatrixProperties{true, {}});
+  solver->analyze(K, MatrixProperties{true, {}, {}});
   ThreadCount restore;
   for (int threads : {2, 1, 2}) {
     set_max_threads(threads);
