@@ -51,6 +51,17 @@
 #include <HYPRE_utilities.h>
 #include <mpi.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define BBFEM_LEAK_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BBFEM_LEAK_SANITIZER 1
+#endif
+#endif
+#ifdef BBFEM_LEAK_SANITIZER
+#include <sanitizer/lsan_interface.h>
+#endif
+
 #include <cstdlib>
 #include <mutex>
 #include <numeric>
@@ -93,6 +104,12 @@ void initialise_once() {
     MPI_Initialized(&initialised);
     if (!initialised) {
       setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
+#ifdef BBFEM_LEAK_SANITIZER
+      // OpenMPI keeps what MPI_Init allocates until the process ends, partly
+      // from plugins it has unloaded by then (frames no suppression file can
+      // name): LeakSanitizer ignores this thread's allocations in the call.
+      __lsan::ScopedDisabler mpi_keeps_its_memory;
+#endif
       int provided = 0;
       if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
         throw SolverError("hypre: MPI_Init_thread failed (AMG needs MPI, one rank)");
