@@ -40,7 +40,6 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
               GeneralizedAlphaStats& stats)
       : system_(system),
         p_(parameters),
-        stats_(stats),
         matrix_(system, solver, stats.linear_setups, stats.seconds_factorization, stats.seconds_solve) {}
 
   /// The step of size h starts at (u, v, a).
@@ -127,7 +126,6 @@ class GeneralizedAlpha::StepProblem final : public NewtonProblem {
 
   MechanicalSystem& system_;
   const GeneralizedAlphaParameters& p_;
-  GeneralizedAlphaStats& stats_;
   details::StepMatrix matrix_;
   double h_ = 0;
   const Eigen::VectorXd* u_ = nullptr;

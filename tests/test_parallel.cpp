@@ -99,7 +99,9 @@ TEST(Colouring, NodeIncidenceListsEverySlotInElementOrder) {
       const int s = inc.slot[k];
       ++seen[s];
       EXPECT_EQ(space.nodes(s / N)[s % N], n);
-      if (k > inc.start[n]) EXPECT_LT(inc.slot[k - 1] / N, s / N);
+      if (k > inc.start[n]) {
+        EXPECT_LT(inc.slot[k - 1] / N, s / N);
+      }
     }
   EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(seen.size()));
 }
