@@ -43,20 +43,6 @@ Model bar(MaterialSpec::Model kind) {
   return make_model(box_mesh(Vec3(1, 0.2, 0.2), {4, 1, 1}), 2, material(kind, 1e6), {wall()});
 }
 
-/// A smooth start (modal amplitudes falling like 1 / omega^2): the linear
-/// static shape under `scale` times the gravity load, at rest. Released
-/// under gravity, the bar swings through its rest shape.
-Eigen::VectorXd static_shape(const Model& model, double scale) {
-  CscMatrix K;
-  assemble_stiffness(model, K);
-  auto klu = make_klu_solver();
-  klu->analyze(K);
-  klu->factor(K);
-  Eigen::VectorXd u = scale * gravity(model);
-  klu->solve(u);
-  return u;
-}
-
 TEST(GeneralizedAlpha, ParametersFromRhoInf) {
   // rho_inf = 1: Newmark's average acceleration (gamma = 1/2, beta = 1/4,
   // no dissipation); rho_inf = 0: asymptotic annihilation (Chung & Hulbert
@@ -283,7 +269,9 @@ TEST(GeneralizedAlpha, ConservesTheEnergyOfALinearSystemWithRhoInfOne) {
       std::printf("damping %.1f rho_inf %.1f: largest |balance| %.3e of energy %.3e (lowest %.3e), dissipated %.3e\n",
                   damping, rho, drift, scale, lowest, ga.dissipated());
       EXPECT_EQ(ga.summary().steps, 1000);
-      if (damping > 0) EXPECT_GT(ga.dissipated(), 0.2 * scale);  // measured 0.28
+      if (damping > 0) {
+        EXPECT_GT(ga.dissipated(), 0.2 * scale);  // measured 0.28
+      }
       // Measured at rho_inf = 1: 4.1e-13 and 2.8e-13 of the energy.
       if (rho == 1.0) EXPECT_LT(drift, 1e-11 * scale) << damping;
       // rho_inf = 0.9, undamped: the numerical dissipation (not booked)
@@ -319,7 +307,9 @@ TEST(GeneralizedAlpha, ConservesTheMomentaOfASpinningBodyWithRhoInfOne) {
     EXPECT_LT(L.linear.norm(), 1e-9 * L0.angular.norm());
     // Measured: 2.6e-15 at rho_inf = 1; 1.4e-4 at 0.9, whose
     // dissipation of the high modes takes angular momentum with it.
-    if (rho == 1.0) EXPECT_LT(dL, 1e-10);
+    if (rho == 1.0) {
+      EXPECT_LT(dL, 1e-10);
+    }
   }
 }
 
