@@ -41,7 +41,7 @@ endforeach()
 # and the two corotational forces"); it shares the SVG plot of `bbfem compare`.
 add_executable(element_study studies/element_study.cpp bbfem/svg_plot.cpp)
 target_link_libraries(element_study PRIVATE bbfem::integrators bbfem::scene bbfem::meshing)
-target_compile_options(element_study PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+bbfem_warnings(element_study)
 if(BBFEM_BUILD_TESTS)
   # Its reduced set runs as a test (the program's options, files and exit
   # status; tests/test_accuracy_study.cpp asserts the numbers).

@@ -161,7 +161,10 @@ TEST(Model, InvalidInputIsRefusedWithMessagesForACppCaller) {
   EXPECT_EQ(model_error(box, 2, soft).rfind("make_model: material.young: expected a positive Young's modulus", 0),
             0u);
   MaterialSpec region;
-  region.regions.push_back({Box{Vec3::Zero(), Vec3::Ones()}, std::nullopt, 0.5, std::nullopt});
+  MaterialRegion half;
+  half.box = Box{Vec3::Zero(), Vec3::Ones()};
+  half.poisson = 0.5;
+  region.regions.push_back(half);
   EXPECT_EQ(model_error(box, 2, region).rfind("make_model: material.regions[0].poisson: expected a Poisson ratio", 0),
             0u);
   MaterialSpec threshold;

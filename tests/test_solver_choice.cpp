@@ -222,7 +222,9 @@ TEST_P(EverySolver, AgreesWithKluOnTheSameRun) {
               method_name(method).c_str(), r.solver.c_str(), scale, apart, bound(method));
   EXPECT_GT(scale, 1e-3);  // the bar moved
   EXPECT_LE(apart, bound(method));
-  if (kind == LinearSolverKind::automatic) EXPECT_EQ(r.solver.rfind("cholmod", 0), 0u) << r.solver;
+  if (kind == LinearSolverKind::automatic) {
+    EXPECT_EQ(r.solver.rfind("cholmod", 0), 0u) << r.solver;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -66,7 +66,9 @@ TEST(StaticCantilever, TractionLoadSumsToTheTotalForce) {
     EXPECT_LT((sum - load.total_force).norm(), 1e-13);
     // Only control points on the end face are loaded.
     for (int n = 0; n < m.space.num_control_points(); ++n)
-      if (m.space.rest_positions[n].x() < 1 - 1e-9) EXPECT_EQ(f.segment<3>(3 * n).norm(), 0.0);
+      if (m.space.rest_positions[n].x() < 1 - 1e-9) {
+        EXPECT_EQ(f.segment<3>(3 * n).norm(), 0.0);
+      }
   }
 }
 
@@ -132,7 +134,9 @@ TEST(StaticSolve, ThroughTheSharedNewtonSolver) {
     const double difference = (c.u - scale * reference.u).norm() / (scale * reference.u.norm());
     std::printf("load x %g: corotational vs linear %.3g, %d Newton iterations\n", scale, difference,
                 c.newton_iterations);
-    if (previous > 0) EXPECT_LT(difference, 0.2 * previous);  // first order in the load
+    if (previous > 0) {
+      EXPECT_LT(difference, 0.2 * previous);  // first order in the load
+    }
     previous = difference;
   }
   // 200 x the load: a linear tip deflection of 0.8 L, large rotations, in
