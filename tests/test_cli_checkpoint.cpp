@@ -269,7 +269,8 @@ TEST(CliCheckpoint, ASecondSignalEndsTheRunAtOnce) {
   // second, arriving before it, ends the process by its default action.
   const fs::path root = fresh_dir("twice");
   write_text(root / "scene.json", scene(R"({"method": "implicit-euler", "dt": 0.004})", false));
-  const Result r = bbfem(root, {"run", "scene.json", "--out", "o"}, 0.3, {SIGINT, SIGTERM});
+  // 0.05 s into a run of some seconds (time.end 3 s: 750 steps).
+  const Result r = bbfem(root, {"run", "scene.json", "--out", "o", "--set", "time.end=3"}, 0.05, {SIGINT, SIGTERM});
   EXPECT_TRUE(r.status == -SIGINT || r.status == -SIGTERM) << "status " << r.status << "\n" << r.err;
   EXPECT_TRUE(fs::exists(root / "o" / "energy.csv")) << "stopped before the run started";
   EXPECT_FALSE(fs::exists(root / "o" / "checkpoints")) << "a checkpoint was written";
