@@ -49,6 +49,7 @@ class Reader {
   Reader(const std::string& data, std::size_t pos, const std::string& path) : data_(data), pos_(pos), path_(path) {}
   void bytes(void* p, std::size_t n) {
     if (n > data_.size() - pos_) fail();
+    if (n == 0) return;  // p may be an empty vector's null data(): memcpy must not see it
     std::memcpy(p, data_.data() + pos_, n);
     pos_ += n;
   }
