@@ -22,12 +22,7 @@ struct Result {
   std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using bbfem_test::slurp;
 
 const std::string kScenes = BBFEM_SOURCE_DIR "/examples/scenes/";
 

@@ -11,10 +11,20 @@
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 
 namespace bbfem_test {
+
+/// The whole content of a file ("" when it cannot be opened).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 /// The scratch folder of the running test:
 /// <temp>/bbfem_<prefix>_<suite>_<test>_<pid>. The process id keeps two
