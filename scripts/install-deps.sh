@@ -15,7 +15,8 @@
 # loops"). libhypre-dev brings BoomerAMG, the algebraic multigrid
 # preconditioner of the pcg solver (optional: CMake's BBFEM_WITH_HYPRE is on
 # when it is found), and Debian's hypre is built with OpenMPI, whose headers
-# and libraries come with libopenmpi-dev.
+# and libraries come with libopenmpi-dev. libspectra-dev (header-only, on
+# Eigen) brings the shift-invert Lanczos solver of `bbfem modes`.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
@@ -24,5 +25,5 @@ apt-get install -y -qq --no-install-recommends \
   libeigen3-dev libsuitesparse-dev libsundials-dev libcgal-dev libgmp-dev libmpfr-dev \
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
   libcgal-demo clang libclang-rt-14-dev doxygen libopenblas0-pthread \
-  libhypre-dev libopenmpi-dev >/dev/null
+  libhypre-dev libopenmpi-dev libspectra-dev >/dev/null
 echo "bbfem: dependencies installed"
