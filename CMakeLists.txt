@@ -85,7 +85,15 @@ endif()
 
 if(BBFEM_SANITIZE)
   # A sanitized library needs the sanitizer runtime wherever it is linked,
-  # also in a project that uses the installed package.
+  # also in a project that uses the installed package. It also needs the
+  # consumer compiled with the same sanitizers: Eigen takes its heap
+  # allocator from __SANITIZE_ADDRESS__ (Memory.h: glibc's malloc is not
+  # relied on for alignment under AddressSanitizer), so an Eigen vector
+  # allocated by the sanitized library and freed by an unsanitized caller
+  # is a bad free. Inside this build every target has the flags already.
+  string(REPLACE "," "$<COMMA>" sanitize_list "${BBFEM_SANITIZE}")
+  target_compile_options(bbfem_materials INTERFACE
+    "$<INSTALL_INTERFACE:-fsanitize=${sanitize_list}>")
   target_link_options(bbfem_materials INTERFACE -fsanitize=${BBFEM_SANITIZE})
 endif()
 

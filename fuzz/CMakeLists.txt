@@ -1,5 +1,5 @@
 # libFuzzer targets, one per mesh reader: fuzz_medit, fuzz_gmsh, fuzz_tetgen,
-# fuzz_vtu. Configure with clang and -DBBFEM_BUILD_FUZZERS=ON (see
+# fuzz_vtu, fuzz_veg. Configure with clang and -DBBFEM_BUILD_FUZZERS=ON (see
 # run_fuzzers.sh). The readers are compiled here a second time, with
 # coverage instrumentation and the sanitizers, into a library of their own:
 # the rest of bbfem needs neither and is built as usual.
@@ -22,7 +22,7 @@ target_link_libraries(bbfem_mesh_io_fuzz PUBLIC Eigen3::Eigen)
 target_compile_options(bbfem_mesh_io_fuzz PRIVATE ${BBFEM_FUZZ_COMPILE_OPTIONS}
   -fsanitize=fuzzer-no-link,${BBFEM_FUZZ_SANITIZERS})
 
-foreach(reader medit gmsh tetgen vtu)
+foreach(reader medit gmsh tetgen vtu veg)
   add_executable(fuzz_${reader} fuzz_${reader}.cpp)
   target_link_libraries(fuzz_${reader} PRIVATE bbfem_mesh_io_fuzz)
   target_compile_options(fuzz_${reader} PRIVATE ${BBFEM_FUZZ_COMPILE_OPTIONS}

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <bbfem/mesh/mesh_io.hpp>
+#include <bbfem/mesh/veg_file.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -104,6 +105,32 @@ inline Outcome run_vtu(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(bytes(data, size));
   std::vector<std::string> warnings;
   return run({"fuzz.vtu"}, [&] { return read_vtu_mesh(in, "fuzz.vtu", &warnings); });
+}
+
+/// The .veg reader, with what it promises of the rest of the file: every
+/// set holds ascending, distinct, in-range element indices and every region
+/// names a set and a material of the file. *INCLUDE paths resolve against a
+/// folder that does not exist, so an include is a clean rejection.
+inline Outcome run_veg(const std::uint8_t* data, std::size_t size) {
+  std::istringstream in(bytes(data, size));
+  std::vector<std::string> warnings;
+  VegFile file;
+  const Outcome outcome = run({"fuzz.veg"}, [&] {
+    file = read_veg(in, "fuzz.veg", "/nonexistent/bbfem-fuzz", &warnings);
+    return file.mesh;
+  });
+  if (outcome == Outcome::rejected) return outcome;
+  const int tets = static_cast<int>(file.mesh.tets.size());
+  for (const VegElementSet& set : file.sets)
+    for (std::size_t i = 0; i < set.elements.size(); ++i) {
+      const int e = set.elements[i];
+      if (e < 0 || e >= tets || (i > 0 && e <= set.elements[i - 1]))
+        throw std::logic_error("set '" + set.name + "' holds an element out of range or out of order");
+    }
+  for (const VegRegion& region : file.regions)
+    if (!file.find_set(region.set) || !file.find_material(region.material))
+      throw std::logic_error("a region names a set or material the file does not define");
+  return outcome;
 }
 
 }  // namespace bbfem::fuzz

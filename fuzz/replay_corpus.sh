@@ -15,9 +15,9 @@ if [[ "${2:-}" != --run-only ]]; then
   CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DBBFEM_BUILD_FUZZERS=ON -DBBFEM_WITH_CGAL=OFF -DBBFEM_BUILD_TESTS=OFF \
     -DBBFEM_BUILD_EXAMPLES=OFF -DBBFEM_BUILD_BENCHMARKS=OFF >/dev/null
-  cmake --build "$build" --target fuzz_medit fuzz_gmsh fuzz_tetgen fuzz_vtu
+  cmake --build "$build" --target fuzz_medit fuzz_gmsh fuzz_tetgen fuzz_vtu fuzz_veg
 fi
-for reader in medit gmsh tetgen vtu; do
+for reader in medit gmsh tetgen vtu veg; do
   count=$(find "$root/fuzz/corpus/$reader" -type f | wc -l)
   # -runs=0: execute the corpus once, no fuzzing.
   "$build/bin/fuzz_$reader" -runs=0 "$root/fuzz/corpus/$reader" 2>"$build/replay_$reader.log" || {

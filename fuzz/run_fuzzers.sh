@@ -6,7 +6,7 @@
 #
 #   fuzz/run_fuzzers.sh [seconds per target, default 60] [reader...]
 #
-# Readers: medit gmsh tetgen vtu (default: all). Environment:
+# Readers: medit gmsh tetgen vtu veg (default: all). Environment:
 #   FUZZ_PARALLEL   targets run at the same time (default 1; the build is
 #                   done once, before any of them starts)
 #   FUZZ_SCRATCH    scratch folder (default: a new one under ${TMPDIR:-/tmp})
@@ -21,10 +21,10 @@ set -euo pipefail
 seconds="${1:-60}"
 shift || true
 readers=("$@")
-[ ${#readers[@]} -eq 0 ] && readers=(medit gmsh tetgen vtu)
+[ ${#readers[@]} -eq 0 ] && readers=(medit gmsh tetgen vtu veg)
 case "$seconds" in '' | *[!0-9]*) echo "usage: $0 [seconds] [reader...]" >&2; exit 2 ;; esac
 for reader in "${readers[@]}"; do
-  case "$reader" in medit | gmsh | tetgen | vtu) ;; *) echo "unknown reader '$reader'" >&2; exit 2 ;; esac
+  case "$reader" in medit | gmsh | tetgen | vtu | veg) ;; *) echo "unknown reader '$reader'" >&2; exit 2 ;; esac
 done
 parallel="${FUZZ_PARALLEL:-1}"
 

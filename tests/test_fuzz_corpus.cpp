@@ -47,6 +47,7 @@ const Reader kReaders[] = {
     {"gmsh", bbfem::fuzz::run_gmsh},
     {"tetgen", bbfem::fuzz::run_tetgen},
     {"vtu", bbfem::fuzz::run_vtu},
+    {"veg", bbfem::fuzz::run_veg},
 };
 
 class FuzzCorpus : public ::testing::TestWithParam<Reader> {};

@@ -264,6 +264,15 @@ INSTANTIATE_TEST_SUITE_P(Rules, VegMalformed, testing::ValuesIn(kBad),
 // The file's regions, as make_model applies them: each element gets its
 // material's density and the Lame parameters of its E and nu,
 // lambda = E nu / ((1 + nu)(1 - 2 nu)), mu = E / (2 (1 + nu)).
+// Found by fuzz_veg: a line of separators only read past the end of its
+// (empty) field list.
+TEST(Veg, LinesOfSeparatorsOnlyHoldNoEntry) {
+  EXPECT_EQ(error_of(","), "x.veg:1: no *VERTICES section");
+  const VegFile file = read_text(with("*SET outer\n", "*SET outer\n,\n , ,\n"));
+  ASSERT_NE(file.find_set("outer"), nullptr);
+  EXPECT_EQ(file.find_set("outer")->elements, std::vector<int>{1});
+}
+
 TEST(VegRegions, EachElementGetsItsMaterial) {
   const VegFile f = read_veg(std::string(BBFEM_SOURCE_DIR) + "/examples/scenes/two_material_bar.veg");
   ASSERT_EQ(f.mesh.num_tets(), 48);

@@ -299,6 +299,7 @@ class VegReader {
 
   void data(std::string_view content) {
     const std::vector<std::string_view> f = fields(content);
+    if (f.empty()) return;  // separators only (",", ", ,"): no entry, like a blank line
     switch (section_) {
       case Section::none:
         fail("data outside a section: " + mesh_io_detail::quoted(f[0]) + " (expected a keyword line: " + kKeywords + ")");
