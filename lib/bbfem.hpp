@@ -24,6 +24,7 @@
 #include <bbfem/fem/material_regions.hpp>
 #include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/fem/mechanical_system.hpp>
+#include <bbfem/fem/modal_analysis.hpp>
 #include <bbfem/fem/model.hpp>
 #include <bbfem/fem/model_spec.hpp>
 #include <bbfem/fem/parallel_assembly.hpp>

@@ -52,6 +52,7 @@ TEST(GeneralizedEigen, MatchesTheDenseSolverOnASmallCantilever) {
   const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dense(K.to_dense(), M.to_dense());
   auto solver = make_klu_solver();
   EigenOptions o;
+  o.method = EigenMethod::subspace_iteration;  // (Lanczos: tests/test_modes.cpp)
   o.count = 4;
   const EigenResult r = lowest_eigenpairs(K, M, *solver, o);
   ASSERT_TRUE(r.converged);

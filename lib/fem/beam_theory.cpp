@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <string>
 
 namespace bbfem {
 
@@ -32,9 +33,11 @@ double timoshenko_tip_deflection(const BeamSection& b, double force) {
 
 namespace {
 
-/// The first positive root of cos x cosh x + 1 = 0 (Newton from 1.875).
-double first_cantilever_root() {
-  double x = 1.875;
+/// The n-th positive root of cos x cosh x + 1 = 0, by Newton from 1.875
+/// (n = 1) or (2n - 1) pi / 2 (n >= 2, where cosh x makes the root
+/// approach that zero of cos x: 4.694 against 4.712 for n = 2).
+double cantilever_root(int n) {
+  double x = n == 1 ? 1.875 : (2 * n - 1) * 1.5707963267948966;
   for (int i = 0; i < 50; ++i) {
     const double f = std::cos(x) * std::cosh(x) + 1;
     const double df = -std::sin(x) * std::cosh(x) + std::cos(x) * std::sinh(x);
@@ -83,22 +86,28 @@ double free_end_determinant(const BeamSection& b, double omega) {
 
 }  // namespace
 
-double euler_bernoulli_first_omega(const BeamSection& b) {
-  const double x = first_cantilever_root();
+double euler_bernoulli_omega(const BeamSection& b, int n) {
+  if (n < 1) throw InputError("euler_bernoulli_omega: the mode number must be >= 1");
+  const double x = cantilever_root(n);
   return x * x * std::sqrt(b.young * b.inertia / (b.density * b.area)) / (b.length * b.length);
 }
 
-double timoshenko_first_omega(const BeamSection& b) {
-  // Shear and rotary inertia only lower the frequency: the first sign
-  // change of the determinant, scanned up from 0.2 omega_EB to 1.01
-  // omega_EB, then bisection.
-  const double eb = euler_bernoulli_first_omega(b);
-  double lo = 0.2 * eb, f_lo = free_end_determinant(b, lo);
-  const int scan = 400;
-  for (int i = 1; i <= scan; ++i) {
-    double hi = eb * (0.2 + 0.81 * i / scan);
+double timoshenko_omega(const BeamSection& b, int n) {
+  if (n < 1) throw InputError("timoshenko_omega: the mode number must be >= 1");
+  // Shear and rotary inertia only lower each frequency: the n-th sign
+  // change of the determinant, scanned up from 0.2 omega_EB,1 to 1.01
+  // omega_EB,n, then bisection. The scan takes steps of 0.002025 omega_EB,1
+  // up to 1.01 omega_EB,1 and of 0.01 omega_EB,1 beyond (the bending roots
+  // are more than 2 omega_EB,1 apart). For very slender beams the
+  // determinant's root carries noise of order 1e-8 in omega, so the bracket
+  // (these steps) decides those digits.
+  const double eb_1 = euler_bernoulli_omega(b, 1), eb_n = euler_bernoulli_omega(b, n);
+  double lo = 0.2 * eb_1, f_lo = free_end_determinant(b, lo);
+  int roots = 0;
+  for (int i = 1; lo < 1.01 * eb_n; ++i) {
+    double hi = i <= 400 ? eb_1 * (0.2 + 0.81 * i / 400) : eb_1 * (1.01 + 0.01 * (i - 400));
     const double f_hi = free_end_determinant(b, hi);
-    if ((f_lo < 0) != (f_hi < 0)) {
+    if ((f_lo < 0) != (f_hi < 0) && ++roots == n) {
       for (int it = 0; it < 100 && hi - lo > 1e-14 * hi; ++it) {
         const double mid = 0.5 * (lo + hi), f_mid = free_end_determinant(b, mid);
         if ((f_mid < 0) == (f_lo < 0)) lo = mid, f_lo = f_mid;
@@ -108,8 +117,13 @@ double timoshenko_first_omega(const BeamSection& b) {
     }
     lo = hi, f_lo = f_hi;
   }
-  throw SolverError("timoshenko_first_omega: no frequency found below 1.01 times Euler-Bernoulli's");
+  throw SolverError("timoshenko_omega: no frequency " + std::to_string(n) +
+                    " found below 1.01 times Euler-Bernoulli's");
 }
+
+double euler_bernoulli_first_omega(const BeamSection& b) { return euler_bernoulli_omega(b, 1); }
+
+double timoshenko_first_omega(const BeamSection& b) { return timoshenko_omega(b, 1); }
 
 namespace {
 

@@ -9,11 +9,12 @@
 //   kappa for a rectangle: G. R. Cowper, "The shear coefficient in
 //   Timoshenko's beam theory", J. Appl. Mech. 33 (1966) 335-340:
 //   kappa = 10 (1 + nu) / (12 + 11 nu).
-// - First bending frequency: Euler-Bernoulli omega = (beta_1 L)^2
-//   sqrt(E I / (rho A L^4)) with beta_1 L the first root of
-//   cos x cosh x = -1 (1.87510407; e.g. Blevins, Formulas for Natural
-//   Frequency and Mode Shape, table 8-1), and Timoshenko's (shear and rotary
-//   inertia) from his two equations, solved here by shooting (see the .cpp).
+// - Bending frequencies: Euler-Bernoulli omega_n = (beta_n L)^2
+//   sqrt(E I / (rho A L^4)) with beta_n L the n-th root of
+//   cos x cosh x = -1 (1.87510407, 4.69409113, 7.85475744, then about
+//   (2n - 1) pi / 2; e.g. Blevins, Formulas for Natural Frequency and Mode
+//   Shape, table 8-1), and Timoshenko's (shear and rotary inertia) from his
+//   two equations, solved here by shooting (see the .cpp).
 // - The elastica: the inextensible Euler-Bernoulli cantilever under a
 //   large dead tip load, K. E. Bisshopp and D. C. Drucker, "Large
 //   deflection of cantilever beams", Quart. Appl. Math. 3 (1945) 272-275,
@@ -47,6 +48,13 @@ double timoshenko_tip_deflection(const BeamSection& beam, double force);
 /// Timoshenko (shear and rotary inertia).
 double euler_bernoulli_first_omega(const BeamSection& beam);
 double timoshenko_first_omega(const BeamSection& beam);
+
+/// The n-th (n >= 1) bending angular frequency of the cantilever (rad/s):
+/// Euler-Bernoulli, and Timoshenko (the n-th root of his frequency
+/// equation, which for a beam of this library's slenderness lies below
+/// the second spectrum). Throws InputError for n < 1.
+double euler_bernoulli_omega(const BeamSection& beam, int n);
+double timoshenko_omega(const BeamSection& beam, int n);
 
 /// Tip displacements of the elastica over L: down (in the load's
 /// direction) and the shortening along the beam.
