@@ -12,6 +12,7 @@ add_executable(bbfem_cli
   bbfem/svg_plot.cpp
   bbfem/outputs.cpp
   bbfem/mesh_commands.cpp
+  bbfem/modes.cpp
   bbfem/stability.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
 # `bbfem stability` finds the shipped suite here when it is not next to the executable.

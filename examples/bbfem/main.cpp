@@ -4,6 +4,7 @@
 //             [--checkpoint-every T] [--resume [DIR]]
 //   bbfem compare SCENE.json [--out DIR] [--set key.path=value ...]
 //                 [--cache DIR | --no-cache] [--methods m1,m2]
+//   bbfem modes SCENE.json [--count k] [--out DIR] [--set key.path=value ...]
 //   bbfem mesh SURFACE --out MESH [--cell-size h ...]   (CGAL Mesh_3)
 //   bbfem info MESH|SURFACE
 //   bbfem stability [--out DIR] [--cases a,b] [--methods x,y] [--timeout S] [--suite DIR]
@@ -13,6 +14,7 @@
 // scene, the mesh and the probes have all been checked.
 #include "compare.hpp"
 #include "mesh_commands.hpp"
+#include "modes.hpp"
 #include "run_dynamic.hpp"
 #include "run_static.hpp"
 #include <bbfem/scene/scene.hpp>
@@ -35,6 +37,7 @@ constexpr const char* kUsage =
     "                 [--checkpoint-every T] [--resume [DIR]]\n"
     "       bbfem compare SCENE.json [--out DIR] [--set key.path=value ...] [--cache DIR | --no-cache]\n"
     "                     [--methods implicit-euler,generalized-alpha,ida,arkode]\n"
+    "       bbfem modes SCENE.json [--count k] [--out DIR] [--set key.path=value ...]\n"
     "       bbfem stability [--out DIR] [--cases a,b] [--methods x,y] [--timeout S] [--suite DIR]\n"
     "       bbfem help\n";
 
@@ -115,6 +118,7 @@ int main(int argc, char** argv) {
     const std::string command = args[0];
     args.erase(args.begin());
     if (command == "run" || command == "compare") return scene_command(command, args);
+    if (command == "modes") return bbfem::cli::modes_command(args);
     if (command == "stability") return bbfem::cli::stability_command(args);
     if (command == "mesh") return bbfem::cli::mesh_command(args);
     if (command == "info") return bbfem::cli::info_command(args);

@@ -9,18 +9,27 @@
 //
 // The eigenpairs come from shift-invert Lanczos (lowest_eigenpairs,
 // EigenMethod::lanczos, lib/linalg/generalized_eigen.hpp) with the shift
-//   sigma = -shift_fraction * s,   s = max_i K_ii / M_ii
-// (s, an eigenvalue scale near the top of the spectrum, makes the shift
-// independent of units and mesh): K - sigma M is then positive definite
-// also when K is only semidefinite (a body that is free, or partly free,
-// has zero modes), while |sigma| stays far below the lowest nonzero
-// eigenvalue of any mesh of a solid, so the eigenvalues next to the shift
-// stay well separated for the Lanczos process.
+//   sigma = -shift_fraction * s,   s = max_i K_ii / M_ii,
+// s an eigenvalue scale near the top of the spectrum, which makes the
+// shift independent of units and mesh. K - sigma M is then positive
+// definite also when K is only semidefinite (a free or partly free body
+// has zero modes). The fraction trades two things (measured, README
+// "Modal analysis"): a zero mode becomes the eigenvalue 1 / |sigma| of the
+// shifted operator, and the larger that is against the elastic modes'
+// 1 / lambda, the more digits the elastic modes lose (free block, backward
+// error of the first elastic pair: 2e-7 at 1e-10, 3e-14 at 1e-6, 2e-16
+// at 1e-4); a shift far below the lowest eigenvalue makes the wanted
+// eigenvalues of the operator crowd together and Lanczos restart more
+// (clamped P2 beam with lambda_1 = 4e-8 s: 27 solves at 1e-6, 45 at 1e-4,
+// 91 at 1e-3). 1e-6 is the default.
 //
 // Zero modes: a rigid mode's computed eigenvalue is round-off, of order
-// eps s (measured: below 1e-15 s, tests/test_modes.cpp). An eigenvalue
-// below zero_threshold * s (1e-12 s by default, so omega below 1e-6
-// sqrt(s)) is reported as omega = 0.
+// eps s (measured: |lambda| <= 3e-17 s). An eigenvalue below
+// zero_threshold * s (1e-12 s by default, so omega below 1e-6 sqrt(s)) is
+// reported as omega = 0. The lowest elastic eigenvalue is far above it:
+// for a slender body of thickness t, length L and N elements through t
+// it scales like (t / L)^4 / N^2 times s (omega_1^2 ~ c^2 t^2 / L^4 for
+// bending, s ~ c^2 N^2 / t^2), measured 4e-8 s for t / L = 0.05, N = 2.
 #pragma once
 
 #include <bbfem/fem/model.hpp>
@@ -40,7 +49,7 @@ struct ModalOptions {
   /// The solver of K - sigma M: automatic (KLU or CHOLMOD by size), klu or
   /// cholmod (pcg's approximate solves would break the Lanczos recurrence).
   LinearSolverKind linear_solver = LinearSolverKind::automatic;
-  double shift_fraction = 1e-6;   // sigma = -shift_fraction * s, > 0
+  double shift_fraction = 1e-6;   // sigma = -shift_fraction * s, > 0 (see the file comment)
   double zero_threshold = 1e-12;  // eigenvalues below zero_threshold * s are zero, in (0, shift_fraction]
   double tolerance = 1e-12;       // of the Lanczos process (EigenOptions::tolerance)
   int max_restarts = 100;         // of the Lanczos process, >= 1
