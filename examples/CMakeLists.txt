@@ -49,3 +49,13 @@ if(BBFEM_BUILD_TESTS)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output/element_study)
   add_test(NAME example_element_study_quick COMMAND element_study --quick --out ${out})
 endif()
+
+# The cantilever's modes against beam theory (README, "Modal analysis
+# (`bbfem modes`)"); its --quick set runs as a test.
+add_executable(cantilever_modes studies/cantilever_modes.cpp)
+target_link_libraries(cantilever_modes PRIVATE bbfem::bbfem)
+bbfem_warnings(cantilever_modes)
+if(BBFEM_BUILD_TESTS)
+  add_test(NAME example_cantilever_modes_quick
+    COMMAND cantilever_modes --quick --out ${CMAKE_CURRENT_BINARY_DIR}/test-output/cantilever_modes)
+endif()

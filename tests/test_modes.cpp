@@ -8,11 +8,11 @@
 #include <bbfem/fem/matrix_properties.hpp>
 #include <bbfem/fem/modal_analysis.hpp>
 #include <bbfem/fem/model.hpp>
-#include <bbfem/fem/probe.hpp>
 #include <bbfem/linalg/generalized_eigen.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>
 #include <bbfem/util/error.hpp>
 
+#include "../examples/studies/beam_modes.hpp"
 #include "model_fixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -22,7 +22,6 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <optional>
 #include <vector>
 
 namespace bbfem {
@@ -31,28 +30,15 @@ namespace {
 #define SKIP_WITHOUT_SPECTRA() \
   if (!lanczos_available()) GTEST_SKIP() << "this build has no Spectra (libspectra-dev)"
 
-// An aluminium-like cantilever with a 2:1 rectangular section, so the two
-// bending directions separate: thickness t along z (the weak direction),
-// width b = 2 t along y. nu = 0: the 3-D solid then has none of the Poisson
-// effects beam theory leaves out (the clamp's restraint of the lateral
-// contraction, anticlastic bending), and converges to Timoshenko's
-// frequencies (README, "Modal analysis": with nu = 0.3 it settles 0.3-0.7 %
-// above them).
-constexpr double kLength = 1, kWidth = 0.1, kThickness = 0.05;
-constexpr double kYoung = 70e9, kPoisson = 0, kDensity = 2700;
+// The aluminium-like cantilever of examples/studies/beam_modes.hpp (1 x 0.1
+// x 0.05, bending directions separated by the 2:1 section) with nu = 0:
+// the 3-D solid then has none of the Poisson effects beam theory leaves
+// out (the clamp's restraint of the lateral contraction, anticlastic
+// bending) and converges to Timoshenko's frequencies (README, "Modal
+// analysis": with nu = 0.3 it settles 0.3-0.7 % above them).
+const study::ModalBeam kBeam;
 
-Model cantilever(const std::array<int, 3>& cells, int degree = 2) {
-  MaterialSpec m;
-  m.young = kYoung;
-  m.poisson = kPoisson;
-  m.density = kDensity;
-  FixedSpec clamp;
-  clamp.box.min = Eigen::Vector3d(-1e-9, -1, -1);
-  clamp.box.max = Eigen::Vector3d(1e-9, 1, 1);
-  return make_model(
-      box_mesh(Eigen::Vector3d(kLength, kWidth, kThickness), cells, Eigen::Vector3d::Zero(), BoxSplit::mirrored),
-      degree, m, {clamp});
-}
+Model cantilever(const std::array<int, 3>& cells, int degree = 2) { return study::modal_beam_model(kBeam, cells, degree); }
 
 /// A block with no clamp, or with only its bottom face's z clamped (free
 /// to slide and spin in its plane: 3 rigid modes left).
@@ -75,37 +61,6 @@ ModalResult modes_of(Model model, int count) {
   ModalOptions o;
   o.count = count;
   return modal_analysis(std::make_shared<const Model>(std::move(model)), o);
-}
-
-/// The bending order of a mode in direction c (1 = y, 2 = z), read from
-/// the displacement along the beam's axis (y = b/2, z = t/2): 0 when the
-/// axis hardly moves (torsion) or moves mostly in another direction,
-/// else 1 + the sign changes of u_c along it (mode n of a cantilever has
-/// n - 1 nodes).
-int bending_order(const Model& model, const Eigen::VectorXd& phi, int c) {
-  const Eigen::VectorXd full = expand_from_free(model, phi);
-  double max_all = 0, max_axis = 0, along = 0, across = 0, last = 0;
-  for (Eigen::Index i = 0; i < full.size() / 3; ++i) max_all = std::max(max_all, full.segment<3>(3 * i).norm());
-  std::vector<double> uc;
-  const int samples = 41;
-  for (int i = 0; i < samples; ++i) {
-    const std::optional<ProbeLocation> at =
-        locate_point(model.mesh, Eigen::Vector3d(kLength * i / (samples - 1), kWidth / 2, kThickness / 2));
-    if (!at) throw std::runtime_error("bending_order: axis point outside the mesh");
-    const Eigen::Vector3d u = evaluate_field(model, *at, full);
-    max_axis = std::max(max_axis, u.norm());
-    along += u[c] * u[c];
-    across += u.squaredNorm() - u[c] * u[c];
-    uc.push_back(u[c]);
-  }
-  if (max_axis < 0.3 * max_all || along < 10 * across) return 0;
-  int changes = 0;
-  for (double v : uc) {
-    if (std::abs(v) < 1e-6 * max_axis) continue;
-    if (last != 0 && (v < 0) != (last < 0)) ++changes;
-    last = v;
-  }
-  return changes + 1;
 }
 
 TEST(BeamTheory, HigherBendingFrequencies) {
@@ -144,8 +99,7 @@ TEST(Modes, CantileverBendingAgainstBeamTheory) {
   o.count = 6;  // z1, y1, z2, y2, torsion, z3 (measured)
   const ModalResult r = modal_analysis(std::make_shared<const Model>(model), o);
   EXPECT_EQ(r.zero_modes, 0);
-  const BeamSection weak = rectangular_beam(kLength, kWidth, kThickness, kYoung, kPoisson, kDensity);
-  const BeamSection strong = rectangular_beam(kLength, kThickness, kWidth, kYoung, kPoisson, kDensity);
+  const BeamSection weak = kBeam.section(2), strong = kBeam.section(1);
   // Tolerance against Timoshenko: 0.3 %, twice the worst measured gap
   // (0.01, 0.05, 0.13 % for z1, z2, z3 and 0.004 % for y1 on this mesh);
   // the mesh error is most of it: 48 x 4 x 2 cells lower these by 0.005,
@@ -156,7 +110,8 @@ TEST(Modes, CantileverBendingAgainstBeamTheory) {
   std::vector<int> found_z, found_y;
   for (int i = 0; i < o.count; ++i) {
     EXPECT_LT(r.backward_errors[i], 1e-14) << i;
-    const int z = bending_order(model, r.shapes.col(i), 2), y = bending_order(model, r.shapes.col(i), 1);
+    const int z = study::bending_order(kBeam, model, r.shapes.col(i), 2);
+    const int y = study::bending_order(kBeam, model, r.shapes.col(i), 1);
     if (!z && !y) continue;
     ASSERT_FALSE(z && y) << "mode " << i + 1 << " bends both ways";
     const BeamSection& beam = z ? weak : strong;

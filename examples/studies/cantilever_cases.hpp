@@ -138,6 +138,9 @@ inline Measurement first_omega(const Cantilever& c, int degree, const std::array
     assemble_mass(model, M);
     auto solver = make_linear_solver(LinearSolverKind::automatic, model.num_free(), true);
     EigenOptions o;
+    // The method the README's timings of this study were measured with
+    // (`bbfem modes` uses Lanczos).
+    o.method = EigenMethod::subspace_iteration;
     o.count = 2;
     const EigenResult r = lowest_eigenpairs(K, M, *solver, o);
     const double s = t.seconds();
