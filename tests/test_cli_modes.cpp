@@ -163,6 +163,7 @@ TEST(CliModes, FreeBodyHasSixZeroFrequencies) {
 }
 
 TEST(CliModes, BadOptionsAreOneLineErrorsAndWriteNothing) {
+  SKIP_WITHOUT_SPECTRA();  // (without it every scene ends in the next test's error)
   const fs::path dir = scratch_dir("cli_modes");
   write(dir / "beam.json", kCantilever);
   write(dir / "bad.json", R"({"mesh": {"box": {"size": [1, 1, 1], "cells": [1, 1, 1]}},
@@ -194,6 +195,16 @@ TEST(CliModes, BadOptionsAreOneLineErrorsAndWriteNothing) {
     EXPECT_EQ(errors, 1u) << c.args << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir / "out")) << c.args;
   }
+}
+
+TEST(CliModes, WithoutSpectraNamesThePackage) {
+  if (bbfem::lanczos_available()) GTEST_SKIP() << "this build has Spectra";
+  const fs::path dir = scratch_dir("cli_modes");
+  write(dir / "beam.json", kCantilever);
+  const Result r = run_bbfem(dir, "modes beam.json --out out");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("libspectra-dev"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 }  // namespace

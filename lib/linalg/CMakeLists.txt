@@ -6,8 +6,10 @@ endif()
 # Spectra (header-only; Debian's libspectra-dev) for the Lanczos method of
 # generalized_eigen.cpp: used by that file alone and named by no installed
 # header, so a consumer of the installed package does not need it.
+# BBFEM_WITH_SPECTRA=OFF builds without it even where it is installed.
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymGEigsShiftSolver.h)
-if(SPECTRA_INCLUDE_DIR)
+option(BBFEM_WITH_SPECTRA "Lanczos eigensolver and `bbfem modes` with Spectra (header-only)" ON)
+if(BBFEM_WITH_SPECTRA AND SPECTRA_INCLUDE_DIR)
   # A property of that one source (of the target made in the parent folder).
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/generalized_eigen.cpp)
   set_property(SOURCE ${source} TARGET_DIRECTORY bbfem APPEND PROPERTY COMPILE_DEFINITIONS BBFEM_HAVE_SPECTRA=1)
@@ -16,5 +18,6 @@ if(SPECTRA_INCLUDE_DIR)
   endif()
   message(STATUS "Spectra: ${SPECTRA_INCLUDE_DIR} (bbfem modes, Lanczos eigensolver)")
 else()
-  message(WARNING "Spectra (libspectra-dev) not found: `bbfem modes` and the Lanczos eigensolver are disabled")
+  message(WARNING "Spectra (libspectra-dev) not found or BBFEM_WITH_SPECTRA=OFF: `bbfem modes` and the Lanczos "
+    "eigensolver are disabled")
 endif()
