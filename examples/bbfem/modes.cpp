@@ -73,7 +73,7 @@ char* mode_file(char (&name)[32], int mode) {
 /// the folder holds the modes of this run alone.
 void remove_stale_modes(const std::filesystem::path& dir, int count) {
   namespace fs = std::filesystem;
-  static const std::regex pattern("mode_([0-9]{3,})\\.vtu");
+  static const std::regex pattern("mode_([0-9]{3,7})\\.vtu");
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
     std::smatch m;
