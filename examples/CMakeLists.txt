@@ -12,6 +12,7 @@ add_executable(bbfem_cli
   bbfem/svg_plot.cpp
   bbfem/outputs.cpp
   bbfem/mesh_commands.cpp
+  bbfem/modes.cpp
   bbfem/stability.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
 # `bbfem stability` finds the shipped suite here when it is not next to the executable.
@@ -47,4 +48,14 @@ if(BBFEM_BUILD_TESTS)
   # status; tests/test_accuracy_study.cpp asserts the numbers).
   set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output/element_study)
   add_test(NAME example_element_study_quick COMMAND element_study --quick --out ${out})
+endif()
+
+# The cantilever's modes against beam theory (README, "Modal analysis
+# (`bbfem modes`)"); its --quick set runs as a test.
+add_executable(cantilever_modes studies/cantilever_modes.cpp)
+target_link_libraries(cantilever_modes PRIVATE bbfem::bbfem)
+bbfem_warnings(cantilever_modes)
+if(BBFEM_BUILD_TESTS)
+  add_test(NAME example_cantilever_modes_quick
+    COMMAND cantilever_modes --quick --out ${CMAKE_CURRENT_BINARY_DIR}/test-output/cantilever_modes)
 endif()
