@@ -38,7 +38,9 @@
 #include <bbfem/linalg/solver_choice.hpp>
 #include <bbfem/linalg/sparse_matrix.hpp>
 #include <bbfem/materials/corotation.hpp>
+#include <bbfem/materials/element_quadrature.hpp>
 #include <bbfem/materials/material.hpp>
+#include <bbfem/materials/neo_hookean.hpp>
 #include <bbfem/mesh/mesh_io.hpp>
 #include <bbfem/mesh/mesh_quality.hpp>
 #include <bbfem/mesh/tet_mesh.hpp>

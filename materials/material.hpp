@@ -4,24 +4,39 @@
 #pragma once
 
 #include <bbfem/materials/corotation.hpp>
+#include <bbfem/materials/element_quadrature.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+
+#include <vector>
 
 namespace bbfem {
 
 /// What a material needs of an element at rest.
 template <int N>
 struct ElementRest {
+  /// Quadrature points of the materials that integrate a stress (the
+  /// neo-Hookean one); empty for the others.
+  std::vector<QuadraturePoint<N>> quadrature;
+
   NodeMatrix<N> K0;                          // linear-elastic stiffness
   NodeVector<N> X;                           // rest control-point positions
   Eigen::Matrix<double, 4, 3> grad_lambda;   // rest barycentric gradients
+  double lambda = 0, mu = 0;                 // Lamé parameters of the element (from its young/poisson)
 };
+
+/// Cauchy stress and a spatial strain tensor at the point of barycentric
+/// coordinates b of the element at control-point positions x.
+struct StressStrain { Eigen::Matrix3d cauchy = Eigen::Matrix3d::Zero(), strain = Eigen::Matrix3d::Zero(); };
 
 struct MaterialEvaluation {
   double det_F = 1;               // of the corner (linear) part of the deformation
   bool used_svd = false;          // inversion-safe rotation was needed
   bool rotation_singular = false; // R not differentiable: paper force and warped tangent used
+  /// The force is not defined at x (a hyperelastic element with J <= 0 at
+  /// a quadrature point): f and K are NaN, the caller must not use them.
+  bool undefined = false;
 };
 
 template <int N>

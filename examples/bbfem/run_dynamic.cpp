@@ -192,7 +192,7 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
   nlohmann::json settings = integrator_settings(options, *stepper);
   settings["linear_solver_choice"] = linear_solver_choice(scene.integrator);
   settings["degree"] = model.degree();
-  settings["material"] = scene.material.model == MaterialSpec::Model::linear ? "linear" : "corotational";
+  settings["material"] = material_model_name(scene.material.model);
   const char* tangents[] = {"warped", "exact", "projected"};
   settings["tangent"] = tangents[static_cast<int>(scene.integrator.tangent)];
   if (scene.material.model == MaterialSpec::Model::corotational)

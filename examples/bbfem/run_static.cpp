@@ -66,7 +66,8 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   const Eigen::VectorXd f = external_load(problem);
   const bool linear = scene.material.model == MaterialSpec::Model::linear;
   // As MechanicalSystem::symmetric_tangent(): all but the paper force's.
-  const bool symmetric = linear || scene.material.corotation == MaterialSpec::Corotation::consistent;
+  const bool symmetric = scene.material.model != MaterialSpec::Model::corotational ||
+                         scene.material.corotation == MaterialSpec::Corotation::consistent;
   const std::unique_ptr<LinearSolver> solver = linear_solver(scene.integrator, model.num_free(), symmetric);
   const StaticOptions options = static_options(scene.integrator);
 
@@ -108,7 +109,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   counters["linear_setups"] = r.linear_setups;
   counters["step_cuts"] = r.load_step_cuts;
   nlohmann::json settings = {{"degree", model.degree()},
-                             {"material", linear ? "linear" : "corotational"},
+                             {"material", material_model_name(scene.material.model)},
                              {"linear_solver", linear_solver_key(*solver)},
                              {"linear_solver_choice", linear_solver_choice(scene.integrator)}};
   double seconds_assembly = r.seconds_assembly, seconds_rotations = 0;
@@ -121,7 +122,8 @@ void run_static(const Problem& problem, const std::string& out_dir) {
     counters["singular_rotations"] = mc.singular_rotations;
     seconds_assembly = mc.seconds_assembly;
     seconds_rotations = mc.seconds_forces;
-    settings["corotation"] = scene.material.corotation == MaterialSpec::Corotation::paper ? "paper" : "consistent";
+    if (scene.material.model == MaterialSpec::Model::corotational)
+      settings["corotation"] = scene.material.corotation == MaterialSpec::Corotation::paper ? "paper" : "consistent";
     settings["tangent"] = tangent_name(scene.integrator.tangent);
     settings["inversion_threshold"] = scene.material.inversion_threshold;
     settings["load_steps"] = options.load_steps;

@@ -1,6 +1,7 @@
 #include <bbfem/fem/mechanical_system.hpp>
 
 #include <bbfem/fem/degree.hpp>
+#include <bbfem/materials/neo_hookean.hpp>
 #include <bbfem/util/error.hpp>
 #include <bbfem/util/parallel.hpp>
 #include <bbfem/util/timer.hpp>
@@ -11,6 +12,7 @@
 #include <omp.h>
 #endif
 
+#include <algorithm>
 #include <array>
 
 #include <cmath>
@@ -28,8 +30,8 @@ struct MechanicalSystem::Rest {
   std::vector<ElementRest<10>> p2;
   std::unique_ptr<Material<4>> material1;
   std::unique_ptr<Material<10>> material2;
-  /// The corotational material with another tangent than the configured
-  /// one, made when first asked for (index: CorotationTangent).
+  /// The material with another tangent than the configured one, made when
+  /// first asked for (index: CorotationTangent).
   std::array<std::unique_ptr<Material<4>>, 4> other1;
   std::array<std::unique_ptr<Material<10>>, 4> other2;
   std::vector<double> k0_norm;  // |K0_e|_F per element
@@ -49,11 +51,37 @@ struct MechanicalSystem::Rest {
 };
 
 namespace {
+/// Tangents that clamp the symmetric Hessian, which only the consistent force has.
+bool needs_consistent(CorotationTangent t) {
+  return t == CorotationTangent::projected || t == CorotationTangent::semidefinite;
+}
+
+/// The material of the spec with the tangent of `corotation` (for the
+/// neo-Hookean one: projected and semidefinite both mean dP/dF clamped to
+/// positive semidefinite at every quadrature point; warped is refused by
+/// check_tangent).
 template <int N>
 std::unique_ptr<Material<N>> make_material(const MaterialSpec& material, const CorotationOptions& corotation) {
   if (material.model == MaterialSpec::Model::corotational)
     return std::make_unique<CorotationalMaterial<N>>(corotation);
+  if (material.model == MaterialSpec::Model::neo_hookean) {
+    NeoHookeanOptions o;
+    o.projected_tangent = corotation.tangent != CorotationTangent::exact;
+    o.inversion_threshold = corotation.inversion_threshold;
+    return std::make_unique<NeoHookeanMaterial<N>>(o);
+  }
   return std::make_unique<LinearMaterial<N>>();
+}
+
+/// The warped tangent R K0 R^T is the corotational material's alone; the
+/// clamped Hessians need the consistent corotational force.
+void check_tangent(const MaterialSpec& material, CorotationTangent t) {
+  if (material.model == MaterialSpec::Model::neo_hookean && t == CorotationTangent::warped)
+    throw InputError("MechanicalSystem: the warped tangent applies only to the corotational material (neo-Hookean: "
+                     "exact or projected)");
+  if (needs_consistent(t) && material.model == MaterialSpec::Model::corotational &&
+      material.corotation == CorotationForce::paper)
+    throw InputError("MechanicalSystem: the projected and semidefinite tangents need the consistent corotational force");
 }
 
 std::shared_ptr<const Model> require_model(std::shared_ptr<const Model> model) {
@@ -71,10 +99,6 @@ void take_pattern(const CscMatrix& pattern, const std::vector<double>* values, C
   else A.set_zero();
 }
 
-/// Tangents that clamp the symmetric Hessian, which only the consistent force has.
-bool needs_consistent(CorotationTangent t) {
-  return t == CorotationTangent::projected || t == CorotationTangent::semidefinite;
-}
 
 /// sum_e term(e): the terms in parallel, added in element order (the
 /// serial loop's sum, with any thread count).
@@ -111,8 +135,7 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
                      " entries, the model " + std::to_string(model.num_free()) + " free DOFs");
   if (!(options.damping_mass >= 0) || !(options.damping_stiffness >= 0))
     throw InputError("MechanicalSystem: damping coefficients must be >= 0");
-  if (needs_consistent(options.tangent) && !is_linear() && model.material.corotation == CorotationForce::paper)
-    throw InputError("MechanicalSystem: the projected tangent needs the consistent corotational force");
+  check_tangent(model.material, options.tangent);
   assemble_mass(model, M_);
   if (is_linear()) assemble_stiffness(model, K_rest_);
   if (has_damping()) {
@@ -135,6 +158,9 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
     rest.resize(model.mesh.num_tets());
     rest_->k0_norm.resize(model.mesh.num_tets());
     const int ne = model.mesh.num_tets();
+    const bool quadrature = model.material.model == MaterialSpec::Model::neo_hookean;
+    const int rule = model.material.quadrature_degree >= 0 ? model.material.quadrature_degree
+                                                            : default_quadrature_degree(p);
 #pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
     for (int e = 0; e < ne; ++e) {
       const ElementData& d = model.elements[e];
@@ -142,6 +168,9 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
       rest_->k0_norm[e] = rest[e].K0.norm();
       for (int i = 0; i < N; ++i) rest[e].X.template segment<3>(3 * i) = model.space.rest_positions[model.space.nodes(e)[i]];
       rest[e].grad_lambda = d.geometry.grad_lambda;
+      rest[e].lambda = d.lame.lambda;
+      rest[e].mu = d.lame.mu;
+      if (quadrature) rest[e].quadrature = element_quadrature<N>(tet_rule(rule), d.geometry.grad_lambda, d.geometry.volume);
     }
     if constexpr (p == 1) rest_->material1 = make_material<4>(model.material, corotation()); else rest_->material2 = make_material<10>(model.material, corotation());
   });
@@ -158,7 +187,8 @@ CorotationOptions MechanicalSystem::corotation() const {
 }
 
 bool MechanicalSystem::symmetric_tangent() const {
-  return is_linear() || model_->material.corotation == CorotationForce::consistent;
+  return model_->material.model != MaterialSpec::Model::corotational ||
+         model_->material.corotation == CorotationForce::consistent;
 }
 
 void MechanicalSystem::damping_force(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
@@ -247,7 +277,7 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
     if (!other) {
       CorotationOptions o = corotation();
       o.tangent = tangent;
-      other = std::make_unique<CorotationalMaterial<N>>(o);
+      other = make_material<N>(m.material, o);
     }
     chosen = other.get();
   }
@@ -259,11 +289,12 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
   const int ne = m.mesh.num_tets();
   element_vectors_.resize(static_cast<std::size_t>(ne) * 3 * N);
   double* fe_all = element_vectors_.data();
-  int svd = 0, inverted = 0, singular = 0, threads = 1;
+  int svd = 0, inverted = 0, singular = 0, undefined = 0, first_undefined = ne, threads = 1;
   // Thread-summed element-kernel and scatter times, to split the element
   // loop's wall time between seconds_forces and seconds_assembly.
   double t_kernel = 0, t_scatter = 0, seconds_elements = 0;
-#pragma omp parallel if (ne >= kMinParallelElements) reduction(+ : svd, inverted, singular, t_kernel, t_scatter)
+#pragma omp parallel if (ne >= kMinParallelElements) \
+    reduction(+ : svd, inverted, singular, undefined, t_kernel, t_scatter) reduction(min : first_undefined)
   {
     // Defined inside the region: it counts into this thread's copies.
     const auto element = [&](int e, NodeVector<N>& fe, NodeMatrix<N>* Ke) {
@@ -273,6 +304,10 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
       svd += ev.used_svd;
       inverted += ev.det_F <= 0;
       singular += ev.rotation_singular;
+      if (ev.undefined) {
+        ++undefined;
+        first_undefined = std::min(first_undefined, e);
+      }
     };
 #ifdef _OPENMP
 #pragma omp master
@@ -309,6 +344,9 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
     seconds_elements = phase.seconds();
     gather_add(m.incidence, m.dofs, element_vectors_, f);
   }
+  if (undefined > 0)
+    throw StateError("neo-Hookean: J = det F <= 0 at a quadrature point of " + std::to_string(undefined) +
+                     " element(s) (the first: element " + std::to_string(first_undefined) + ")");
   if (!f.allFinite()) throw StateError("internal force is not finite");
   // Wall times: the element loop's split by the threads' shares of kernel
   // and scatter time (all kernel without a tangent), then the gather.
@@ -349,8 +387,7 @@ void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eige
     ++counters_.tangent_evaluations;
     return;
   }
-  if (needs_consistent(tangent) && model_->material.corotation == CorotationForce::paper)
-    throw InputError("MechanicalSystem: the projected and semidefinite tangents need the consistent corotational force");
+  check_tangent(model_->material, tangent);
   with_degree(model_->degree(), [&](auto P) {
     evaluate<decltype(P)::value>(u, f, &K, tangent);
     if (damping_rotates()) evaluate_damping<decltype(P)::value>(u, nullptr, nullptr, &damping_values_);
@@ -359,6 +396,7 @@ void MechanicalSystem::internal_force_and_tangent(const Eigen::VectorXd& u, Eige
 
 CorotationTangent MechanicalSystem::semidefinite_tangent() const {
   if (options_.tangent != CorotationTangent::exact) return options_.tangent;
+  if (model_->material.model == MaterialSpec::Model::neo_hookean) return CorotationTangent::projected;
   return model_->material.corotation == CorotationForce::consistent ? CorotationTangent::semidefinite
                                                                       : CorotationTangent::warped;
 }

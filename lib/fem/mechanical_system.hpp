@@ -2,7 +2,7 @@
 //   M a + D v + f(u) = f_ext,
 // with Rayleigh damping D = alpha M + beta K_d only when asked for (K_d the
 // rest stiffness for a linear material, the corotated stiffness J^T K0 J
-// for a corotational one, so rigid motion is never damped), and
+// for a corotational or neo-Hookean one, so rigid motion is never damped), and
 // the one effective matrix every integrator's Newton matrix reduces to,
 //   A = alpha_M M + alpha_D D + alpha_K K(u),
 // filled into the model's fixed CSC pattern.
@@ -21,7 +21,9 @@ namespace bbfem {
 /// How the system evaluates what the model's material defines (the
 /// material itself, its parameters and its force, come from model.material).
 struct MechanicalOptions {
-  /// Tangent of a corotational material in every Newton matrix.
+  /// Tangent of a corotational material in every Newton matrix. The
+  /// neo-Hookean material takes exact (dP/dF) or projected (dP/dF clamped
+  /// to positive semidefinite per quadrature point); warped is an InputError.
   CorotationTangent tangent = CorotationTangent::exact;
   double damping_mass = 0;       // alpha of D = alpha M + beta K_d, >= 0
   double damping_stiffness = 0;  // beta, >= 0
@@ -58,11 +60,12 @@ class MechanicalSystem {
   const std::shared_ptr<const Model>& shared_model() const { return model_; }
   const MechanicalOptions& options() const { return options_; }
   bool has_damping() const { return options_.damping_mass != 0 || options_.damping_stiffness != 0; }
-  /// Whether D depends on u (stiffness damping of a corotational material).
+  /// Whether D depends on u (stiffness damping of a corotational or neo-Hookean material).
   bool damping_rotates() const { return !is_linear() && options_.damping_stiffness != 0; }
   /// Whether the internal force is linear in u (so K never changes).
   bool is_linear() const { return model_->material.model == MaterialSpec::Model::linear; }
-  /// Whether the tangent K(u) is symmetric (every material but the paper force).
+  /// Whether the tangent K(u) is symmetric (every material but the
+  /// corotational paper force).
   bool symmetric_tangent() const;
   /// The corotation settings in use (from the model's material and the options).
   CorotationOptions corotation() const;
@@ -74,7 +77,9 @@ class MechanicalSystem {
   void damping_force(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
   const Eigen::VectorXd& external_force() const { return f_ext_; }
 
-  /// Internal force f(u). Refreshes the element rotations of a rotating material.
+  /// Internal force f(u). Refreshes the element rotations of a rotating
+  /// material. Throws StateError where f cannot be evaluated (not finite; a
+  /// neo-Hookean element with J <= 0 at a quadrature point).
   void internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f);
   /// f(u) and its tangent K = df/du in the model's pattern. When D depends
   /// on u, also refreshes D to D(u) for effective_matrix.
@@ -90,7 +95,8 @@ class MechanicalSystem {
   /// configured one when it is warped or projected; for exact, semidefinite
   /// (the consistent force: warped for inverted elements, elsewhere the
   /// Hessian, clamped where it is indefinite) or warped (the paper force,
-  /// whose Jacobian is not symmetric).
+  /// whose Jacobian is not symmetric); for the neo-Hookean material,
+  /// projected (dP/dF clamped per quadrature point).
   CorotationTangent semidefinite_tangent() const;
 
   /// The size of the terms the internal force sums, the scale of its
@@ -123,8 +129,9 @@ class MechanicalSystem {
     Eigen::Vector3d linear = Eigen::Vector3d::Zero(), angular = Eigen::Vector3d::Zero();
   };
   Momentum momentum(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const;
-  /// Elastic energy of the material at u: 1/2 u.K u (linear) or
-  /// sum_e 1/2 (R^T x - X).K0 (R^T x - X) (corotational).
+  /// Elastic energy of the material at u: 1/2 u.K u (linear),
+  /// sum_e 1/2 (R^T x - X).K0 (R^T x - X) (corotational), or the quadrature
+  /// of W(F) (neo-Hookean; +infinity where J <= 0 at a quadrature point).
   double elastic_energy(const Eigen::VectorXd& u) const;
 
   /// det F of every element's corner deformation at u (free DOFs).

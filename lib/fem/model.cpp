@@ -62,6 +62,9 @@ void validate(const TetMesh& mesh, int degree, const MaterialSpec& material, con
                         "] (the mesh has " + std::to_string(mesh.num_tets()) + " elements)");
       }
   }
+  if (material.quadrature_degree < -1 || material.quadrature_degree > 5)
+    bad_input(source, "material.quadrature_degree",
+              "expected -1 (the default) or a degree in 0..5, got " + std::to_string(material.quadrature_degree));
   if (!(material.inversion_threshold >= 0 && material.inversion_threshold < 1))
     bad_input(source, "material.inversion_threshold",
               "expected a value in [0, 1), got " + std::to_string(material.inversion_threshold));

@@ -41,7 +41,9 @@ struct MaterialRegion {
 /// The one owner of the material choice: the model keeps it and the
 /// mechanical system builds its constitutive model from it.
 struct MaterialSpec {
-  enum class Model { linear, corotational } model = Model::linear;
+  /// neo_hookean: the compressible hyperelastic reference (neo_hookean.hpp),
+  /// integrated with the rule of degree quadrature_degree.
+  enum class Model { linear, corotational, neo_hookean } model = Model::linear;
   double young = 1e6;     // Pa, > 0
   double poisson = 0.3;   // in (-1, 0.5)
   double density = 1000;  // kg/m^3, > 0
@@ -52,6 +54,10 @@ struct MaterialSpec {
   /// Corotational: the exact energy gradient (default) or the source paper's force.
   using Corotation = CorotationForce;
   Corotation corotation = Corotation::consistent;
+  /// Neo-Hookean: the degree of the tet quadrature rule (element_quadrature.hpp),
+  /// 0..5; -1: the default, exact for the small-strain stiffness (P1: the
+  /// centroid, P2: the 4-point degree-2 rule).
+  int quadrature_degree = -1;
 };
 
 /// Clamps the chosen displacement components of every control point whose

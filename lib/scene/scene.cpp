@@ -43,7 +43,8 @@ const NameTable<Method> kMethods = {{"static", Method::static_solve},
                                     {"arkode", Method::arkode},
                                     {"generalized-alpha", Method::generalized_alpha}};
 const NameTable<Model> kModels = {{"linear", Model::linear},
-                                  {"corotational", Model::corotational}};
+                                  {"corotational", Model::corotational},
+                                  {"neo-hookean", Model::neo_hookean}};
 const NameTable<IntegratorSpec::Newton> kNewton = {{"linearized", IntegratorSpec::Newton::linearized},
                                                    {"full", IntegratorSpec::Newton::full}};
 const NameTable<IntegratorSpec::Tangent> kTangents = {{"warped", IntegratorSpec::Tangent::warped},
@@ -376,13 +377,17 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir) {
 }
 
 MaterialSpec read_material(const Reader& r, const MeshSpec& mesh) {
-  r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "corotation", "regions"});
+  r.allow_only({"model", "young", "poisson", "density", "inversion_threshold", "corotation", "quadrature_degree",
+                "regions"});
   r.require("model");
   MaterialSpec m;
   r.choice("model", m.model, kModels);
   if (m.model != Model::corotational && r.has("corotation"))
     r.at().key("corotation").fail("applies only to model 'corotational'");
   r.choice("corotation", m.corotation, kCorotations);
+  if (m.model != Model::neo_hookean && r.has("quadrature_degree"))
+    r.at().key("quadrature_degree").fail("applies only to model 'neo-hookean'");
+  r.integer("quadrature_degree", m.quadrature_degree, 0, 5);
   r.number("young", m.young, positive);
   r.number("poisson", m.poisson, poisson_range);
   r.number("density", m.density, positive);
@@ -651,9 +656,15 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
     const Reader in = top.object("integrator");
     s.integrator = read_integrator(in);
     // The projection clamps a symmetric Hessian; the paper force has none.
-    if (s.integrator.tangent == IntegratorSpec::Tangent::projected &&
+    // The neo-Hookean material has no rotation to warp with, and clamps dP/dF.
+    const bool neo_hookean = s.material.model == Model::neo_hookean;
+    if (s.integrator.tangent == IntegratorSpec::Tangent::projected && !neo_hookean &&
         (s.material.model != Model::corotational || s.material.corotation == MaterialSpec::Corotation::paper))
-      in.at().key("tangent").fail("'projected' needs material.model 'corotational' with corotation 'consistent'");
+      in.at().key("tangent").fail(
+          "'projected' needs material.model 'corotational' with corotation 'consistent', or 'neo-hookean'");
+    if (s.integrator.tangent == IntegratorSpec::Tangent::warped && neo_hookean)
+      in.at().key("tangent").fail("'warped' applies only to material.model 'corotational'; expected 'exact' or "
+                                  "'projected' with 'neo-hookean'");
   } else {
     method_defaults(s.integrator);
   }
@@ -921,5 +932,7 @@ void check_supported(const Scene& s) {
   if (s.initial.scale != Eigen::Vector3d::Ones()) not_static("initial.scale");
   if (s.initial.twist) not_static("initial.twist");
 }
+
+std::string material_model_name(MaterialSpec::Model model) { return name_of(kModels, model); }
 
 }  // namespace bbfem

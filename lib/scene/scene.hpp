@@ -186,4 +186,8 @@ Scene parse_scene(const std::string& json_text, const std::string& source, const
 /// whole schema and the runner states what it lacks.
 void check_supported(const Scene& scene);
 
+/// The scene file's name of a material model: "linear", "corotational" or
+/// "neo-hookean".
+std::string material_model_name(MaterialSpec::Model model);
+
 }  // namespace bbfem
