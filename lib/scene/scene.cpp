@@ -651,7 +651,14 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
     e.vec3("total_force", l.total_force);
     s.loads.push_back(l);
   }
-  if (top.has("initial")) read_initial(top.object("initial"), s.initial);
+  if (top.has("initial")) {
+    read_initial(top.object("initial"), s.initial);
+    // The neo-Hookean energy is infinite at J <= 0: no inverted start.
+    if (s.material.model == Model::neo_hookean && s.initial.scale.prod() < 0)
+      top.object("initial").at().key("scale").fail(
+          "an inverted start (an odd number of negative factors) has J < 0, where the 'neo-hookean' material has no "
+          "force; expected factors whose product is positive");
+  }
   if (top.has("integrator")) {
     const Reader in = top.object("integrator");
     s.integrator = read_integrator(in);
