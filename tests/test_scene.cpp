@@ -461,8 +461,8 @@ const Malformed kMalformed[] = {
     // material
     {"material_not_object", with(R"("material": [])"), "material: expected an object, got an array of 0 elements"},
     {"material_no_model", with(R"("material": {"young": 1})"), "material.model: is required"},
-    {"material_model_unknown", with(R"("material": {"model": "neo-hookean"})"),
-     R"(material.model: must be one of "linear", "corotational", got string "neo-hookean")"},
+    {"material_model_unknown", with(R"("material": {"model": "mooney-rivlin"})"),
+     R"(material.model: must be one of "linear", "corotational", "neo-hookean", got string "mooney-rivlin")"},
     {"material_young", material(R"("young": -5)"), "a.json: material.young: must be > 0, got -5"},
     {"material_young_null", material(R"("young": null)"), "material.young: expected a number, got null"},
     {"material_poisson_half", material(R"("poisson": 0.5)"), "material.poisson: must be in (-1, 0.5), got 0.5"},
