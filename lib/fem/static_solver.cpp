@@ -94,6 +94,15 @@ class EquilibriumProblem final : public NewtonProblem {
     return true;
   }
 
+  /// Without a load the target ||f(u)|| <= tol ||f_ext|| is 0, which a force
+  /// with round-off at rest (the neo-Hookean one: F = sum x_I (x) grad B_I
+  /// is I only to round-off) never meets: then the absolute test against
+  /// the force's round-off scale decides. With a load, none (as before).
+  double residual_scale(const Eigen::VectorXd& u) override {
+    return system_ && unloaded_ ? system_->internal_force_scale(u) : 0.0;
+  }
+  void set_unloaded(bool unloaded) { unloaded_ = unloaded; }
+
   void force(const Eigen::VectorXd& u, Eigen::VectorXd& f) {
     if (system_) system_->internal_force(u, f);
     else fixed_->multiply(u, f);
@@ -108,6 +117,7 @@ class EquilibriumProblem final : public NewtonProblem {
   Eigen::VectorXd f_;
   CscMatrix K_;
   bool factored_ = false;
+  bool unloaded_ = false;
 };
 
 /// The residual of the result's u under the current load into the result.
@@ -218,6 +228,7 @@ StaticResult solve_static(MechanicalSystem& system, LinearSolver& solver, const 
     if (options.observer) options.observer(r.steps.back(), r.u);
     return r;
   }
+  problem.set_unloaded(f_ext.norm() == 0);
   LoadStepper stepper(problem, f_ext, options, r);
   const int n = options.load_steps;
   for (int k = 0; k < n; ++k) stepper.advance(double(k) / n, double(k + 1) / n, 0);
