@@ -37,6 +37,16 @@ foreach(example squashed_cube twisted_bar cantilever_vibration)
   endif()
 endforeach()
 
+# The corotational against the neo-Hookean material at large strain (README,
+# "A hyperelastic reference material: neo-Hookean").
+add_executable(hyperelastic_study studies/hyperelastic_study.cpp)
+target_link_libraries(hyperelastic_study PRIVATE bbfem::bbfem)
+bbfem_warnings(hyperelastic_study)
+if(BBFEM_BUILD_TESTS)
+  add_test(NAME example_hyperelastic_study_quick COMMAND hyperelastic_study --quick
+           --out ${CMAKE_CURRENT_BINARY_DIR}/test-output/hyperelastic_study)
+endif()
+
 # The accuracy-per-cost study (README, "Linear against quadratic elements,
 # and the two corotational forces"); it shares the SVG plot of `bbfem compare`.
 add_executable(element_study studies/element_study.cpp bbfem/svg_plot.cpp)
@@ -47,14 +57,4 @@ if(BBFEM_BUILD_TESTS)
   # status; tests/test_accuracy_study.cpp asserts the numbers).
   set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output/element_study)
   add_test(NAME example_element_study_quick COMMAND element_study --quick --out ${out})
-endif()
-
-# The corotational against the neo-Hookean material at large strain (README,
-# "A hyperelastic reference material: neo-Hookean").
-add_executable(hyperelastic_study studies/hyperelastic_study.cpp)
-target_link_libraries(hyperelastic_study PRIVATE bbfem::bbfem)
-bbfem_warnings(hyperelastic_study)
-if(BBFEM_BUILD_TESTS)
-  add_test(NAME example_hyperelastic_study_quick COMMAND hyperelastic_study --quick
-           --out ${CMAKE_CURRENT_BINARY_DIR}/test-output/hyperelastic_study)
 endif()

@@ -164,13 +164,13 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
 #pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
     for (int e = 0; e < ne; ++e) {
       const ElementData& d = model.elements[e];
+      if (quadrature) rest[e].quadrature = element_quadrature<N>(tet_rule(rule), d.geometry.grad_lambda, d.geometry.volume);
       rest[e].K0 = stiffness_matrix<p>(d.geometry, d.lame);
       rest_->k0_norm[e] = rest[e].K0.norm();
       for (int i = 0; i < N; ++i) rest[e].X.template segment<3>(3 * i) = model.space.rest_positions[model.space.nodes(e)[i]];
       rest[e].grad_lambda = d.geometry.grad_lambda;
       rest[e].lambda = d.lame.lambda;
       rest[e].mu = d.lame.mu;
-      if (quadrature) rest[e].quadrature = element_quadrature<N>(tet_rule(rule), d.geometry.grad_lambda, d.geometry.volume);
     }
     if constexpr (p == 1) rest_->material1 = make_material<4>(model.material, corotation()); else rest_->material2 = make_material<10>(model.material, corotation());
   });
