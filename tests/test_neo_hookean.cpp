@@ -615,5 +615,56 @@ TEST(NeoHookeanDynamics, EveryIntegratorSwingsTheCantilever) {
   }
 }
 
+/// A free P1 cube (E = 1e5) thrown inward, v = -s (X - c), s = 30 / s
+/// (at that rate it would reach a point in 1/30 s): the material stops it
+/// before J reaches 0 (W grows without bound there) and rebounds it. IDA
+/// follows it to its tolerance; implicit Euler takes steps of 0.05 s,
+/// longer than the whole compression, whose Newton iterates may pass
+/// through J <= 0 (StateError: a shorter update or a cut step).
+struct Crush {
+  IntegratorSummary summary;
+  double smallest_J = 1, energy_drift = 0;
+};
+
+Crush crush(const IntegratorOptions& spec, double end) {
+  const Model m = make_model(box_mesh(Vec3(1, 1, 1), {2, 2, 2}), 1, neo_hookean(1e5), {});
+  MechanicalSystem system(m, MechanicalOptions{}, Eigen::VectorXd::Zero(m.num_free()));
+  Eigen::VectorXd v(m.num_free());
+  for (int k = 0; k < m.space.num_control_points(); ++k)
+    v.segment<3>(3 * k) = -30.0 * (m.space.rest_positions[k] - Vec3(0.5, 0.5, 0.5));
+  State state{0.0, Eigen::VectorXd::Zero(m.num_free()), v};
+  auto stepper = make_integrator(spec, system);
+  const double H0 = system.kinetic_energy(v);
+  Crush c;
+  for (int i = 1; i <= 50; ++i) {
+    stepper->step_to(state, end * i / 50);
+    for (double J : system.det_F(state.u)) c.smallest_J = std::min(c.smallest_J, J);
+    const double H = system.kinetic_energy(state.v) + system.elastic_energy(state.u);
+    c.energy_drift = std::max(c.energy_drift, std::abs(H - H0) / H0);
+  }
+  c.summary = stepper->summary();
+  return c;
+}
+
+TEST(NeoHookeanDynamics, ACrushedCubeReboundsWithoutEverReachingJZero) {
+  IdaOptions ida;
+  ida.rtol = 1e-4;
+  ida.atol = 1e-7;
+  const Crush a = crush(ida, 0.2);
+  ImplicitEulerOptions ie;
+  ie.dt = 0.05;
+  ie.full_newton = true;
+  const Crush b = crush(ie, 0.2);
+  std::printf("crushed cube: IDA smallest J %.3f, energy drift %.1e, %ld steps, %ld recoverable failures; implicit "
+              "Euler smallest J %.3f, %ld steps, %ld step cuts\n",
+              a.smallest_J, a.energy_drift, a.summary.steps, a.summary.recoverable_failures, b.smallest_J,
+              b.summary.steps, b.summary.step_cuts);
+  EXPECT_GT(a.smallest_J, 0);
+  EXPECT_LT(a.smallest_J, 0.2);  // a violent compression
+  EXPECT_LT(a.energy_drift, 1e-2);
+  EXPECT_GT(b.smallest_J, 0);
+  EXPECT_EQ(b.summary.steps, 4);
+}
+
 }  // namespace
 }  // namespace bbfem
