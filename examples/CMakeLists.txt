@@ -14,6 +14,7 @@ add_executable(bbfem_cli
   bbfem/mesh_commands.cpp
   bbfem/stability.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
+target_sources(bbfem_cli PRIVATE bbfem/reaction_output.cpp)
 # `bbfem stability` finds the shipped suite here when it is not next to the executable.
 target_compile_definitions(bbfem_cli PRIVATE BBFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bbfem_cli PRIVATE bbfem::integrators bbfem::scene bbfem::meshing nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/util/timer.hpp>
 #include <bbfem/io/vtu_writer.hpp>
+#include <bbfem/fem/stress.hpp>
 
 #include <Eigen/LU>
 
@@ -39,7 +40,8 @@ std::string numbers(std::initializer_list<double> values) {
 std::vector<CsvSpec> csv_files(bool solver_csv) {
   std::vector<CsvSpec> files = {{"probes.csv", "t,probe,ux,uy,uz\n"},
                                 {"energy.csv", "t,kinetic,elastic,gravity,external_work,dissipated,total\n"},
-                                {"momentum.csv", "t,px,py,pz,lx,ly,lz\n"}};
+                                {"momentum.csv", "t,px,py,pz,lx,ly,lz\n"},
+                                {"reactions.csv", "t,fixed,fx,fy,fz\n"}};
   if (solver_csv)
     files.push_back({"solver.csv", "t,steps,newton_iterations,last_step,svd_fallbacks,inverted,step_cuts,order\n"});
   return files;
@@ -127,10 +129,17 @@ OutputFolder::~OutputFolder() {
     if (f.fd >= 0) ::close(f.fd);
 }
 
+OutputFolder::Csv* OutputFolder::csv_named(const char* name) {
+  for (Csv& f : files_)
+    if (std::strcmp(f.name, name) == 0) return &f;
+  return nullptr;
+}
+
 void OutputFolder::record_solver_row(const std::string& row) {
-  if (files_.size() < 4) return;
-  csv(3).pending += row;
-  ++csv(3).rows;
+  Csv* solver = csv_named("solver.csv");
+  if (!solver) return;
+  solver->pending += row;
+  ++solver->rows;
 }
 
 void OutputFolder::save(Checkpoint& c) const {
@@ -151,7 +160,8 @@ void OutputFolder::sync() {
 }
 
 void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v,
-                          const EnergyRow& e, const MechanicalSystem::Momentum& m) {
+                          const EnergyRow& e, const MechanicalSystem::Momentum& m,
+                          const std::vector<Eigen::Vector3d>& reactions, const MechanicalSystem& system) {
   Timer timer;
   const Model& model = *problem_.model;
   for (std::size_t k = 0; k < problem_.probes.size(); ++k) {
@@ -164,6 +174,12 @@ void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::Vecto
   csv(2).pending +=
       numbers({t, m.linear.x(), m.linear.y(), m.linear.z(), m.angular.x(), m.angular.y(), m.angular.z()}) + '\n';
   ++csv(2).rows;
+  Csv& reaction_rows = *csv_named("reactions.csv");
+  for (std::size_t k = 0; k < reactions.size(); ++k) {
+    const Eigen::Vector3d& r = reactions[k];
+    reaction_rows.pending += numbers({t}) + ',' + std::to_string(k) + ',' + numbers({r.x(), r.y(), r.z()}) + '\n';
+    ++reaction_rows.rows;
+  }
   if (problem_.scene.output.vtu) {
     char name[64];
     std::snprintf(name, sizeof name, "frames/frame_%05zu.vtu", frames_.size());
@@ -177,6 +193,7 @@ void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::Vecto
       fields.det_F[el] = corner_deformation_gradient(model, el, u).determinant();
       fields.inverted[el] = fields.det_F[el] <= 0 ? 1 : 0;
     }
+    add_stress_arrays(stress_field(system, u), fields);
     write_vtu((fs::path(dir_) / name).string(), model.space, model.mesh, fields);
     frames_.emplace_back(t, name);
   }

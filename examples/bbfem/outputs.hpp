@@ -1,5 +1,6 @@
 // The output folder of a run: probes.csv, energy.csv, momentum.csv,
-// solver.csv (time-dependent runs), frames/*.vtu with series.pvd, and
+// reactions.csv, solver.csv (time-dependent runs), frames/*.vtu with
+// series.pvd (stress, von Mises and principal strains included), and
 // stats.json.
 //
 // The CSV files grow by appending: flush() writes the rows recorded since
@@ -46,11 +47,13 @@ class OutputFolder {
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;
 
-  /// Records one output time: probe values, energies, momenta, and a frame
-  /// when the scene asks for VTU output. u and v hold 3 entries per control
-  /// point.
+  /// Records one output time: probe values, energies, momenta, the
+  /// reactions (one row per fixed entry), and a frame when the scene asks
+  /// for VTU output (with the stress field of `system`'s material). u and v
+  /// hold 3 entries per control point.
   void record(double t, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full,
-              const EnergyRow& energy, const MechanicalSystem::Momentum& momentum);
+              const EnergyRow& energy, const MechanicalSystem::Momentum& momentum,
+              const std::vector<Eigen::Vector3d>& reactions, const MechanicalSystem& system);
   /// Records one row of solver.csv (with its newline).
   void record_solver_row(const std::string& row);
 
@@ -85,10 +88,11 @@ class OutputFolder {
     long long rows = 0;   // data rows written or pending
   };
   Csv& csv(int k) { return files_[k]; }
+  Csv* csv_named(const char* name);
 
   std::string dir_;
   const Problem& problem_;
-  std::vector<Csv> files_;  // probes, energy, momentum[, solver]
+  std::vector<Csv> files_;  // probes, energy, momentum, reactions[, solver]
   std::vector<std::pair<double, std::string>> frames_;
   double seconds_ = 0;
 };

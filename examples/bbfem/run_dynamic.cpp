@@ -7,6 +7,7 @@
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/integrators/fixed_step.hpp>
 #include "outputs.hpp"
+#include "reaction_output.hpp"
 #include "stats.hpp"
 #include <bbfem/util/timer.hpp>
 
@@ -138,13 +139,14 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
     return counters_before.contains(counter) ? counters_before[counter].get<long>() : 0;
   };
   DivergenceCheck divergence(model, !system.has_damping());
+  ReactionOutput reaction_output(problem, system);
   if (resuming) divergence.restore(real_or("divergence.total0", 0.0), real_or("divergence.reference", 0.0));
   // Records the output time t, then checks the state for divergence (after
   // t = 0): the row of a diverged state is kept, whole, to show it.
   auto record = [&](double t) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
     const EnergyRow energy = energies(t, problem, system, *stepper, dissipated_before, u, v, u_full);
-    out.record(t, u_full, v_full, energy, system.momentum(u, v));
+    out.record(t, u_full, v_full, energy, system.momentum(u, v), reaction_output.dynamic(t, u_full, v_full), system);
     const IntegratorSummary st = stepper->summary();
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);

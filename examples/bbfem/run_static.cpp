@@ -6,6 +6,7 @@
 #include <bbfem/util/timer.hpp>
 #include "integrator_setup.hpp"
 #include "outputs.hpp"
+#include "reaction_output.hpp"
 #include "stats.hpp"
 
 #include <cstdio>
@@ -91,6 +92,8 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   OutputFolder out(out_dir, problem);
   const Eigen::VectorXd u = expand_from_free(model, r.u);
   const double lambda = r.load_factor;
+  // The stresses and reactions evaluate the material element by element.
+  if (!system) system = std::make_unique<MechanicalSystem>(problem.model, mechanical_options(scene), f);
   EnergyRow energy;
   // Elastic energy (1/2 u.K u = 1/2 u.f at a linear equilibrium); the
   // potential of gravity is -lambda f_g.u (relative to the rest shape), the
@@ -98,7 +101,8 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   energy.elastic = linear ? 0.5 * r.u.dot(f) : system->elastic_energy(r.u);
   if (problem.gravity_force.size()) energy.gravity = 0.0 - lambda * problem.gravity_force.dot(u);
   if (problem.traction_force.size()) energy.external_work = lambda * problem.traction_force.dot(u);
-  out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MechanicalSystem::Momentum{});
+  out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MechanicalSystem::Momentum{},
+             ReactionOutput(problem, *system).at_rest(scene.time.end, u, lambda), *system);
   out.flush();
   if (!linear) path.write(out_dir);
 
@@ -112,7 +116,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
                              {"linear_solver", linear_solver_key(*solver)},
                              {"linear_solver_choice", linear_solver_choice(scene.integrator)}};
   double seconds_assembly = r.seconds_assembly, seconds_rotations = 0;
-  if (system) {
+  if (!linear) {
     const MechanicalCounters& mc = system->counters();
     counters["residual_evaluations"] = mc.force_evaluations;
     counters["jacobian_evaluations"] = mc.tangent_evaluations;

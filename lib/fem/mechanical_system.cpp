@@ -46,6 +46,22 @@ struct MechanicalSystem::Rest {
   std::unique_ptr<Material<kN<P>>>& other(CorotationTangent t) {
     if constexpr (P == 1) return other1[static_cast<int>(t)]; else return other2[static_cast<int>(t)];
   }
+  /// Element e's rest data: the kept one, or (the linear material keeps
+  /// none) made in `scratch` from the model, K0 only when with_K0.
+  template <int P>
+  const ElementRest<kN<P>>& element(const Model& m, int e, ElementRest<kN<P>>& scratch, bool with_K0) const {
+    const std::vector<ElementRest<kN<P>>>* kept;
+    if constexpr (P == 1) kept = &p1; else kept = &p2;
+    if (!kept->empty()) return (*kept)[e];
+    const ElementData& d = m.elements[e];
+    if (with_K0) scratch.K0 = stiffness_matrix<P>(d.geometry, d.lame);
+    else scratch.K0.setZero();
+    for (int i = 0; i < kN<P>; ++i) scratch.X.template segment<3>(3 * i) = m.space.rest_positions[m.space.nodes(e)[i]];
+    scratch.grad_lambda = d.geometry.grad_lambda;
+    scratch.lambda = d.lame.lambda;
+    scratch.mu = d.lame.mu;
+    return scratch;
+  }
 };
 
 namespace {
@@ -127,7 +143,13 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
       damping_values_[k] = options.damping_mass * M_.values[k] +
                            (options.damping_stiffness != 0 ? options.damping_stiffness * K_damp.values[k] : 0.0);
   }
-  if (is_linear()) return;  // f = K_rest u: no element-wise data needed
+  if (is_linear()) {
+    // f = K_rest u: no element-wise rest data kept; the material serves the
+    // per-element output evaluations (element_force, element_stress_strain).
+    if (model.degree() == 1) rest_->material1 = make_material<4>(model.material, corotation());
+    else rest_->material2 = make_material<10>(model.material, corotation());
+    return;
+  }
   with_degree(model.degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
     constexpr int N = kN<p>;
@@ -142,6 +164,8 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
       rest_->k0_norm[e] = rest[e].K0.norm();
       for (int i = 0; i < N; ++i) rest[e].X.template segment<3>(3 * i) = model.space.rest_positions[model.space.nodes(e)[i]];
       rest[e].grad_lambda = d.geometry.grad_lambda;
+      rest[e].lambda = d.lame.lambda;
+      rest[e].mu = d.lame.mu;
     }
     if constexpr (p == 1) rest_->material1 = make_material<4>(model.material, corotation()); else rest_->material2 = make_material<10>(model.material, corotation());
   });
@@ -473,6 +497,60 @@ std::vector<double> MechanicalSystem::det_F(const Eigen::VectorXd& u) const {
 #pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)
   for (int e = 0; e < ne; ++e) out[e] = corner_deformation_gradient(*model_, e, u_full).determinant();
   return out;
+}
+
+Eigen::VectorXd MechanicalSystem::element_force(int e, const Eigen::VectorXd& u_full) const {
+  return with_degree(model_->degree(), [&](auto P) -> Eigen::VectorXd {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    ElementRest<N> scratch;
+    const ElementRest<N>& rest = rest_->element<p>(*model_, e, scratch, true);
+    NodeVector<N> f;
+    rest_->material<p>().force(rest, element_positions<N>(*model_, e, rest.X, u_full), f, nullptr);
+    return f;
+  });
+}
+
+Eigen::VectorXd MechanicalSystem::element_damping_force(int e, const Eigen::VectorXd& u_full,
+                                                        const Eigen::VectorXd& v_full) const {
+  return with_degree(model_->degree(), [&](auto P) -> Eigen::VectorXd {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    NodeVector<N> out = NodeVector<N>::Zero();
+    if (!has_damping()) return out;
+    const int* nodes = model_->space.nodes(e);
+    NodeVector<N> ve;
+    for (int i = 0; i < N; ++i) ve.template segment<3>(3 * i) = v_full.segment<3>(3 * nodes[i]);
+    if (options_.damping_mass != 0) {
+      const ElementData& d = model_->elements[e];
+      const ScalarElementMatrix<p> Me = mass_matrix<p>(d.geometry, d.density);
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j) out.template segment<3>(3 * i) += options_.damping_mass * Me(i, j) * ve.template segment<3>(3 * j);
+    }
+    if (options_.damping_stiffness != 0) {
+      ElementRest<N> scratch;
+      const ElementRest<N>& rest = rest_->element<p>(*model_, e, scratch, true);
+      NodeMatrix<N> Kd;
+      rest_->material<p>().damping_stiffness(rest, element_positions<N>(*model_, e, rest.X, u_full), Kd);
+      out.noalias() += options_.damping_stiffness * (Kd * ve);
+    }
+    return out;
+  });
+}
+
+std::vector<StressStrain> MechanicalSystem::element_stress_strain(int e, const Eigen::VectorXd& u_full,
+                                                                  const std::vector<Eigen::Vector4d>& points) const {
+  return with_degree(model_->degree(), [&](auto P) {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    ElementRest<N> scratch;
+    const ElementRest<N>& rest = rest_->element<p>(*model_, e, scratch, false);
+    const NodeVector<N> x = element_positions<N>(*model_, e, rest.X, u_full);
+    std::vector<StressStrain> out;
+    out.reserve(points.size());
+    for (const Eigen::Vector4d& b : points) out.push_back(rest_->material<p>().stress_strain(rest, x, b));
+    return out;
+  });
 }
 
 }  // namespace bbfem

@@ -132,6 +132,20 @@ class MechanicalSystem {
 
   const MechanicalCounters& counters() const { return counters_; }
 
+  /// Per-element evaluations for outputs (stresses, reactions), on vectors
+  /// over ALL DOFs (3 per control point, clamped ones included), not
+  /// counted in counters(). Element vectors have 3N entries in local node
+  /// order (model().space.nodes(e)).
+  /// The internal force of element e at displacement u_full.
+  Eigen::VectorXd element_force(int e, const Eigen::VectorXd& u_full) const;
+  /// The damping force D_e(u) v_e of element e (alpha M_e + beta K_d,e; zero
+  /// without damping).
+  Eigen::VectorXd element_damping_force(int e, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full) const;
+  /// The material's Cauchy stress and strain in element e at displacement
+  /// u_full, at each of the barycentric points.
+  std::vector<StressStrain> element_stress_strain(int e, const Eigen::VectorXd& u_full,
+                                                  const std::vector<Eigen::Vector4d>& points) const;
+
  private:
   template <int P>
   void evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, CscMatrix* K, CorotationTangent tangent);

@@ -56,6 +56,24 @@ void write_vector3(std::ostream& os, const char* name, const Eigen::VectorXd& v)
   os << "        </DataArray>\n";
 }
 
+void write_array(std::ostream& os, const VtuFields::Array& a) {
+  os << "        <DataArray type=\"Float64\" Name=\"" << a.name << "\" NumberOfComponents=\"" << a.components
+     << "\" format=\"ascii\">\n";
+  write_values(os, a.values.size(), a.components == 1 ? 6 : a.components, [&](std::size_t i) { return a.values[i]; });
+  os << "        </DataArray>\n";
+}
+
+void check_arrays(const std::vector<VtuFields::Array>& arrays, std::size_t items, const char* item,
+                  const std::string& path) {
+  for (const VtuFields::Array& a : arrays) {
+    if (a.components < 1 || a.values.size() != items * static_cast<std::size_t>(a.components))
+      throw InputError("write_vtu: " + path + ": " + a.name + " has " + std::to_string(a.values.size()) +
+                       " values, expected " + std::to_string(a.components) + " per " + item + " of " +
+                       std::to_string(items));
+    check_finite(a.name.c_str(), a.values.data(), a.values.size(), a.components, item, path);
+  }
+}
+
 std::string xml_escape(const std::string& s) {
   std::string out;
   out.reserve(s.size());
@@ -106,6 +124,8 @@ void write_vtu(const std::string& path, const BBSpace& space, const TetMesh& mes
   check_finite("velocity", fields.velocity.data(), fields.velocity.size(), 3, "control point",
                path);
   check_finite("det_F", fields.det_F.data(), fields.det_F.size(), 1, "element", path);
+  check_arrays(fields.point_arrays, static_cast<std::size_t>(ncp), "point", path);
+  check_arrays(fields.cell_arrays, static_cast<std::size_t>(ne), "element", path);
 
   Eigen::VectorXd points(3 * static_cast<Eigen::Index>(ncp));
   for (int i = 0; i < ncp; ++i) points.segment<3>(3 * i) = space.rest_positions[i];
@@ -145,14 +165,15 @@ void write_vtu(const std::string& path, const BBSpace& space, const TetMesh& mes
   os << "        </DataArray>\n"
         "      </Cells>\n";
 
-  if (displacement.size() > 0 || velocity.size() > 0) {
+  if (displacement.size() > 0 || velocity.size() > 0 || !fields.point_arrays.empty()) {
     os << "      <PointData" << (displacement.size() > 0 ? " Vectors=\"displacement\"" : "")
        << ">\n";
     if (displacement.size() > 0) write_vector3(os, "displacement", displacement);
     if (velocity.size() > 0) write_vector3(os, "velocity", velocity);
+    for (const VtuFields::Array& a : fields.point_arrays) write_array(os, a);
     os << "      </PointData>\n";
   }
-  if (!fields.det_F.empty() || !fields.inverted.empty()) {
+  if (!fields.det_F.empty() || !fields.inverted.empty() || !fields.cell_arrays.empty()) {
     os << "      <CellData" << (!fields.det_F.empty() ? " Scalars=\"det_F\"" : "") << ">\n";
     if (!fields.det_F.empty()) {
       os << "        <DataArray type=\"Float64\" Name=\"det_F\" format=\"ascii\">\n";
@@ -165,6 +186,7 @@ void write_vtu(const std::string& path, const BBSpace& space, const TetMesh& mes
                    [&](std::size_t e) { return fields.inverted[e]; });
       os << "        </DataArray>\n";
     }
+    for (const VtuFields::Array& a : fields.cell_arrays) write_array(os, a);
     os << "      </CellData>\n";
   }
   os << "    </Piece>\n"

@@ -20,6 +20,17 @@ struct VtuFields {
   Eigen::VectorXd velocity;      // 3 per control point (BB coefficients)
   std::vector<double> det_F;     // per element
   std::vector<int> inverted;     // per element, 0/1
+  /// Further Float64 arrays, `components` values per point (numbered like
+  /// the control points, values at the points themselves: no BB to
+  /// Lagrange conversion) or per cell, written after the ones above. A
+  /// 9-component array is a 3x3 tensor in row-major order (ParaView shows
+  /// it as a tensor).
+  struct Array {
+    std::string name;
+    int components = 1;
+    std::vector<double> values;
+  };
+  std::vector<Array> point_arrays, cell_arrays;
 };
 
 /// VTK's local order of a quadratic tet's nodes as local BB nodes: corners
@@ -47,7 +58,7 @@ Eigen::VectorXd bb_to_lagrange_nodes(const BBSpace& space, const Eigen::VectorXd
 /// values of the BB fields; cell data "det_F" (Float64) and "inverted"
 /// (Int32). Written through AtomicFile. Throws std::invalid_argument on
 /// inconsistent sizes and std::runtime_error naming `path` on non-finite
-/// values or I/O failure.
+/// values or I/O failure. The further arrays follow in the same sections.
 void write_vtu(const std::string& path, const BBSpace& space, const TetMesh& mesh,
                const VtuFields& fields);
 
