@@ -147,7 +147,7 @@ void expect_whole_rows_once(const std::string& csv, std::size_t per_time, std::s
   EXPECT_EQ(csv.back(), '\n') << what;
 }
 
-const std::vector<std::string> kCsvs = {"probes.csv", "energy.csv", "momentum.csv", "solver.csv"};
+const std::vector<std::string> kCsvs = {"probes.csv", "energy.csv", "momentum.csv", "reactions.csv", "solver.csv"};
 
 /// Uninterrupted into ref/, interrupted at a random moment into cut/ and
 /// resumed; returns whether the signal stopped it (rather than the end).
