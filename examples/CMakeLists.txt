@@ -49,3 +49,9 @@ if(BBFEM_BUILD_TESTS)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output/element_study)
   add_test(NAME example_element_study_quick COMMAND element_study --quick --out ${out})
 endif()
+
+# Stresses and reactions of a cantilever against beam theory (README,
+# "Stresses, strains and reactions"): the figure and the reaction checks.
+add_executable(stress_study studies/stress_study.cpp)
+target_link_libraries(stress_study PRIVATE bbfem::bbfem)
+bbfem_warnings(stress_study)

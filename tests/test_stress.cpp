@@ -158,6 +158,41 @@ TEST(Stress, NodeValuesAreTheElementsValuesAtTheNodeNotTheirCentroids) {
     ASSERT_NEAR(field.node_strain[n](0, 0), 2 * c * model.space.rest_positions[n].x(), 1e-14) << n;
 }
 
+TEST(Stress, CantileverTopFibreFollowsTheFlexureFormula) {
+  // A P2 cantilever (L = 1, b = h = 0.1, clamped at x = 0) under a tip force
+  // P: away from the clamp and the loaded end (Saint-Venant), sigma_xx on
+  // the top fibre is M c / I = P (L - x) (h / 2) / (b h^3 / 12) (the
+  // flexure formula, Gere & Timoshenko, Mechanics of Materials).
+  const double L = 1, b = 0.1, h = 0.1, P = 10;
+  const std::vector<FixedSpec> fixed = {{{Eigen::Vector3d(-1e-9, -1, -1), Eigen::Vector3d(1e-9, 1, 1)}}};
+  const Model model = make(box_mesh(Vec3(L, b, h), {20, 2, 2}, Vec3::Zero(), BoxSplit::mirrored), 2,
+                           MaterialSpec::Model::linear, fixed);
+  LoadSpec tip;
+  tip.box = {Eigen::Vector3d(L - 1e-9, -1, -1), Eigen::Vector3d(L + 1e-9, 1, 1)};
+  tip.total_force = Eigen::Vector3d(0, 0, -P);
+  const Eigen::VectorXd f = restrict_to_free(model, traction_load(model, boundary_faces(model.mesh), tip, 0));
+  auto solver = make_linear_solver(LinearSolverKind::automatic, model.num_free(), true);
+  const Eigen::VectorXd u = expand_from_free(model, solve_linear_static(model, f, *solver).u);
+  MechanicalSystem system(model, {}, f);
+  const StressField field = stress_field(system, u);
+  const double I = b * h * h * h / 12;
+  int checked = 0;
+  double worst = 0;
+  for (int n = 0; n < model.space.num_control_points(); ++n) {
+    const Vec3& X = model.space.rest_positions[n];
+    if (std::abs(X.z() - h) > 1e-9 || std::abs(X.y() - b / 2) > 1e-9 || X.x() < 0.2 || X.x() > 0.8) continue;
+    const double expected = P * (L - X.x()) * (h / 2) / I;
+    worst = std::max(worst, std::abs(field.node_stress[n](0, 0) - expected) / expected);
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+  // What is left: the clamp's Poisson restraint decaying along the beam,
+  // and the discretisation (measured 0.05 % here; 0.22 % on 40 x 4 x 4
+  // cells, whose top-fibre nodes come closer to the clamp's corner).
+  EXPECT_LT(worst, 0.005);
+  std::printf("flexure formula: worst %.3f %% over %d top-fibre nodes\n", 100 * worst, checked);
+}
+
 // --- reactions ---------------------------------------------------------
 
 Eigen::Vector3d total_load(const Eigen::VectorXd& f_full) {
