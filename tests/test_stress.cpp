@@ -186,9 +186,10 @@ TEST(Stress, CantileverTopFibreFollowsTheFlexureFormula) {
     ++checked;
   }
   EXPECT_GE(checked, 20);
-  // What is left: the clamp's Poisson restraint decaying along the beam,
-  // and the discretisation (measured 0.05 % here; 0.22 % on 40 x 4 x 4
-  // cells, whose top-fibre nodes come closer to the clamp's corner).
+  // Saint-Venant's flexure solution has exactly this sigma_xx for any nu;
+  // what is left is the clamp's disturbance decaying along the beam and
+  // the discretisation (measured 0.05 % here; stress_study measures
+  // 0.22 % on 40 x 4 x 4 cells, a difference not investigated).
   EXPECT_LT(worst, 0.005);
   std::printf("flexure formula: worst %.3f %% over %d top-fibre nodes\n", 100 * worst, checked);
 }
