@@ -161,7 +161,8 @@ void OutputFolder::sync() {
 
 void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v,
                           const EnergyRow& e, const MechanicalSystem::Momentum& m,
-                          const std::vector<Eigen::Vector3d>& reactions, const MechanicalSystem& system) {
+                          const std::function<std::vector<Eigen::Vector3d>()>& reaction_forces,
+                          const MechanicalSystem& system) {
   Timer timer;
   const Model& model = *problem_.model;
   for (std::size_t k = 0; k < problem_.probes.size(); ++k) {
@@ -175,6 +176,7 @@ void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::Vecto
       numbers({t, m.linear.x(), m.linear.y(), m.linear.z(), m.angular.x(), m.angular.y(), m.angular.z()}) + '\n';
   ++csv(2).rows;
   Csv& reaction_rows = *csv_named("reactions.csv");
+  const std::vector<Eigen::Vector3d> reactions = reaction_forces();
   for (std::size_t k = 0; k < reactions.size(); ++k) {
     const Eigen::Vector3d& r = reactions[k];
     reaction_rows.pending += numbers({t}) + ',' + std::to_string(k) + ',' + numbers({r.x(), r.y(), r.z()}) + '\n';

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,12 +49,13 @@ class OutputFolder {
   OutputFolder& operator=(const OutputFolder&) = delete;
 
   /// Records one output time: probe values, energies, momenta, the
-  /// reactions (one row per fixed entry), and a frame when the scene asks
-  /// for VTU output (with the stress field of `system`'s material). u and v
-  /// hold 3 entries per control point.
+  /// reactions (one row per fixed entry, evaluated here so that their time
+  /// counts as output), and a frame when the scene asks for VTU output
+  /// (with the stress field of `system`'s material). u and v hold 3
+  /// entries per control point.
   void record(double t, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full,
               const EnergyRow& energy, const MechanicalSystem::Momentum& momentum,
-              const std::vector<Eigen::Vector3d>& reactions, const MechanicalSystem& system);
+              const std::function<std::vector<Eigen::Vector3d>()>& reactions, const MechanicalSystem& system);
   /// Records one row of solver.csv (with its newline).
   void record_solver_row(const std::string& row);
 

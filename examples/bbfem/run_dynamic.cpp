@@ -146,7 +146,8 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
   auto record = [&](double t) {
     const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
     const EnergyRow energy = energies(t, problem, system, *stepper, dissipated_before, u, v, u_full);
-    out.record(t, u_full, v_full, energy, system.momentum(u, v), reaction_output.dynamic(t, u_full, v_full), system);
+    out.record(t, u_full, v_full, energy, system.momentum(u, v), 
+               [&] { return reaction_output.dynamic(t, u_full, v_full); }, system);
     const IntegratorSummary st = stepper->summary();
     const MechanicalCounters& mc = system.counters();
     const std::vector<double> det = system.det_F(u);

@@ -102,7 +102,7 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   if (problem.gravity_force.size()) energy.gravity = 0.0 - lambda * problem.gravity_force.dot(u);
   if (problem.traction_force.size()) energy.external_work = lambda * problem.traction_force.dot(u);
   out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MechanicalSystem::Momentum{},
-             ReactionOutput(problem, *system).at_rest(scene.time.end, u, lambda), *system);
+             [&] { return ReactionOutput(problem, *system).at_rest(scene.time.end, u, lambda); }, *system);
   out.flush();
   if (!linear) path.write(out_dir);
 
