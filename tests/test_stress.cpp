@@ -283,6 +283,32 @@ TEST(Reactions, APointInTwoClampsCountsInTheFirst) {
   EXPECT_GT(R[1].z(), 0);
 }
 
+TEST(Reactions, FreeAccelerationSatisfiesTheEquationsOfMotion) {
+  // At a random state, with Rayleigh damping: M a + D v + f(u) - f_ext = 0
+  // over the free DOFs (the system's own residual) for the acceleration
+  // free_acceleration gives, linear (assembled K) and corotational
+  // (element loop), P1 and P2.
+  const std::vector<FixedSpec> fixed = {{{Eigen::Vector3d(-1e-9, -1, -1), Eigen::Vector3d(1e-9, 1, 1)}}};
+  for (int degree : {1, 2})
+    for (auto kind : {MaterialSpec::Model::linear, MaterialSpec::Model::corotational}) {
+      const Model model = make(box_mesh(Vec3(1, 0.1, 0.1), {6, 1, 1}), degree, kind, fixed);
+      const Eigen::VectorXd f_full = gravity_load(model, Eigen::Vector3d(0, 0, -9.81));
+      MechanicalOptions options;
+      options.damping_mass = 0.7;
+      options.damping_stiffness = 1e-3;
+      MechanicalSystem system(model, options, restrict_to_free(model, f_full));
+      const Eigen::VectorXd u = 0.01 * bbfem_test::random_vector(model.num_free(), 3);
+      const Eigen::VectorXd v = bbfem_test::random_vector(model.num_free(), 4);
+      const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
+      Eigen::VectorXd a_full = Eigen::VectorXd::Zero(u_full.size());
+      ReactionForces(system, fixed).free_acceleration(u_full, v_full, a_full, f_full);
+      Eigen::VectorXd r, f;
+      system.residual(u, v, restrict_to_free(model, a_full), r);
+      system.internal_force(u, f);
+      EXPECT_LT(r.norm(), 1e-10 * f.norm()) << "P" << degree << " " << static_cast<int>(kind);
+    }
+}
+
 TEST(Reactions, SuddenlyLoadedBarFollowsTheWaveSolutionAndTheMomentum) {
   // A bar 0 <= x <= L (nu = 0: the 1-D bar is an exact 3-D solution),
   // clamped at x = 0, at rest when an axial body force g is switched on at

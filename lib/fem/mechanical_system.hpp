@@ -68,6 +68,9 @@ class MechanicalSystem {
   CorotationOptions corotation() const;
 
   const CscMatrix& mass() const { return M_; }
+  /// The rest stiffness over the free DOFs: assembled for a linear
+  /// material (its K) or stiffness damping, empty (n = 0) otherwise.
+  const CscMatrix& rest_stiffness() const { return K_rest_; }
   /// out = D(u) v (zero without damping). For corotational stiffness
   /// damping this is beta sum_e J_e^T K0_e J_e v_e with the rotations at u
   /// (the force of the dissipation potential 1/2 beta du/dt . K0 du/dt).

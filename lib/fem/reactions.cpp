@@ -104,7 +104,33 @@ void ReactionForces::free_acceleration(const Eigen::VectorXd& u, const Eigen::Ve
     mass_solver_->analyze(system_.mass(), properties);
     mass_solver_->factor(system_.mass());
   }
-  Eigen::VectorXd rhs = -restrict_to_free(m, residual(all_elements_, u, v, a, f_ext));
+  Eigen::VectorXd rhs;
+  if (system_.is_linear()) {
+    // f = K u is linear: the free rows of the residual are the assembled
+    // K, M and D times the free entries, plus what the clamped entries
+    // (the supports' motion) give through the elements that hold them, so
+    // no element stiffness is formed away from the supports.
+    const auto clamped_only = [&](const Eigen::VectorXd& x) {
+      Eigen::VectorXd c = x;
+      for (std::size_t i = 0; i < m.dofs.free_index.size(); ++i)
+        if (m.dofs.free_index[i] >= 0) c[i] = 0;
+      return c;
+    };
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(u.size());
+    const Eigen::VectorXd v_c = v.size() != 0 ? clamped_only(v) : zero;
+    rhs = restrict_to_free(m, residual(support_elements_, clamped_only(u), v_c, clamped_only(a), zero) - f_ext);
+    const Eigen::VectorXd u_f = restrict_to_free(m, u);
+    system_.rest_stiffness().multiply_add(1.0, u_f, rhs);
+    if (system_.has_damping() && v.size() != 0) {
+      const Eigen::VectorXd v_f = restrict_to_free(m, v);
+      const MechanicalOptions& o = system_.options();
+      if (o.damping_mass != 0) system_.mass().multiply_add(o.damping_mass, v_f, rhs);
+      if (o.damping_stiffness != 0) system_.rest_stiffness().multiply_add(o.damping_stiffness, v_f, rhs);
+    }
+    rhs = -rhs;
+  } else {
+    rhs = -restrict_to_free(m, residual(all_elements_, u, v, a, f_ext));
+  }
   mass_solver_->solve(rhs);
   for (std::size_t i = 0; i < m.dofs.free_index.size(); ++i)
     if (m.dofs.free_index[i] >= 0) a[i] = rhs[m.dofs.free_index[i]];
