@@ -195,7 +195,7 @@ void OutputFolder::record(double t, const Eigen::VectorXd& u, const Eigen::Vecto
       fields.det_F[el] = corner_deformation_gradient(model, el, u).determinant();
       fields.inverted[el] = fields.det_F[el] <= 0 ? 1 : 0;
     }
-    add_stress_arrays(stress_field(system, u), fields);
+    if (u.allFinite()) add_stress_arrays(stress_field(system, u), fields);  // else write_vtu refuses u
     write_vtu((fs::path(dir_) / name).string(), model.space, model.mesh, fields);
     frames_.emplace_back(t, name);
   }

@@ -1,5 +1,7 @@
 #include "reaction_output.hpp"
 
+#include <limits>
+
 namespace bbfem::cli {
 
 Eigen::VectorXd full_external_load(const Problem& p, double /*t: the loads are constant in time*/, double scale) {
@@ -15,6 +17,11 @@ ReactionOutput::ReactionOutput(const Problem& problem, const MechanicalSystem& s
 std::vector<Eigen::Vector3d> ReactionOutput::dynamic(double t, const Eigen::VectorXd& u_full,
                                                      const Eigen::VectorXd& v_full) {
   if (reactions_.num_entries() == 0) return {};
+  // A state that stopped being finite (the divergence check then ends the
+  // run) has no reactions: NaN rows, no solve on it.
+  if (!u_full.allFinite() || !v_full.allFinite())
+    return std::vector<Eigen::Vector3d>(reactions_.num_entries(),
+                                        Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
   const Eigen::VectorXd f = full_external_load(problem_, t);
   // The clamped entries: the supports' acceleration (at rest: zero).
   Eigen::VectorXd a_full = Eigen::VectorXd::Zero(u_full.size());
