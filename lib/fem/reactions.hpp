@@ -54,8 +54,11 @@ class ReactionForces {
   /// Sets the free entries of a_full to the acceleration of the equations
   /// of motion, M_ff a_f = -(f(u) + M a + D v - f_ext)_f evaluated with the
   /// clamped accelerations a_full holds and a_f = 0. M_ff (system.mass())
-  /// is factored on the first call by `mass_solver` (given to the
-  /// constructor of the first call: the automatic choice when null).
+  /// is factored on the first call, by `mass_solver` (only the first
+  /// call's is used; null: the automatic choice, KLU or CHOLMOD by size).
+  /// A linear material's free rows come from the assembled K, M and D
+  /// (plus what the clamped entries give through the support elements), a
+  /// corotational one's from one loop over every element.
   void free_acceleration(const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full, Eigen::VectorXd& a_full,
                          const Eigen::VectorXd& f_ext_full, std::unique_ptr<LinearSolver> mass_solver = nullptr);
 

@@ -30,7 +30,8 @@ struct StressField {
 };
 
 /// The field at displacement u_full (3 entries per control point, clamped
-/// ones included). Element loop in parallel; the node means are summed in
+/// ones included: expand_from_free(model, u) for free DOFs u and supports
+/// at rest). Element loop in parallel; the node means are summed in
 /// element order (the same result with any thread count).
 StressField stress_field(const MechanicalSystem& system, const Eigen::VectorXd& u_full);
 
