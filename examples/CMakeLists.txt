@@ -15,6 +15,7 @@ add_executable(bbfem_cli
   bbfem/modes.cpp
   bbfem/stability.cpp)
 set_target_properties(bbfem_cli PROPERTIES OUTPUT_NAME bbfem)
+target_sources(bbfem_cli PRIVATE bbfem/reaction_output.cpp)
 # `bbfem stability` finds the shipped suite here when it is not next to the executable.
 target_compile_definitions(bbfem_cli PRIVATE BBFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bbfem_cli PRIVATE bbfem::integrators bbfem::scene bbfem::meshing nlohmann_json::nlohmann_json)
@@ -69,3 +70,8 @@ if(BBFEM_BUILD_TESTS)
   add_test(NAME example_cantilever_modes_quick
     COMMAND cantilever_modes --quick --out ${CMAKE_CURRENT_BINARY_DIR}/test-output/cantilever_modes)
 endif()
+# Stresses and reactions of a cantilever against beam theory (README,
+# "Stresses, strains and reactions"): the figure and the reaction checks.
+add_executable(stress_study studies/stress_study.cpp)
+target_link_libraries(stress_study PRIVATE bbfem::bbfem)
+bbfem_warnings(stress_study)

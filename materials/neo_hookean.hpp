@@ -50,7 +50,7 @@ class NeoHookeanMaterial final : public Material<N> {
   bool rotates() const override { return false; }
   /// Cauchy stress sigma = P F^T / J and the Euler-Almansi strain
   /// (I - (F F^T)^-1) / 2 at barycentric b (NaN where J <= 0).
-  StressStrain stress_strain(const ElementRest<N>& rest, const NodeVector<N>& x, const Eigen::Vector4d& b) const;
+  StressStrain stress_strain(const ElementRest<N>& rest, const NodeVector<N>& x, const Eigen::Vector4d& b) const override;
   const NeoHookeanOptions& options() const { return options_; }
 
  private:

@@ -71,6 +71,9 @@ class MechanicalSystem {
   CorotationOptions corotation() const;
 
   const CscMatrix& mass() const { return M_; }
+  /// The rest stiffness over the free DOFs: assembled for a linear
+  /// material (its K) or stiffness damping, empty (n = 0) otherwise.
+  const CscMatrix& rest_stiffness() const { return K_rest_; }
   /// out = D(u) v (zero without damping). For corotational stiffness
   /// damping this is beta sum_e J_e^T K0_e J_e v_e with the rotations at u
   /// (the force of the dissipation potential 1/2 beta du/dt . K0 du/dt).
@@ -138,6 +141,20 @@ class MechanicalSystem {
   std::vector<double> det_F(const Eigen::VectorXd& u) const;
 
   const MechanicalCounters& counters() const { return counters_; }
+
+  /// Per-element evaluations for outputs (stresses, reactions), on vectors
+  /// over ALL DOFs (3 per control point, clamped ones included), not
+  /// counted in counters(). Element vectors have 3N entries in local node
+  /// order (model().space.nodes(e)).
+  /// The internal force of element e at displacement u_full.
+  Eigen::VectorXd element_force(int e, const Eigen::VectorXd& u_full) const;
+  /// The damping force D_e(u) v_e of element e (alpha M_e + beta K_d,e; zero
+  /// without damping).
+  Eigen::VectorXd element_damping_force(int e, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full) const;
+  /// The material's Cauchy stress and strain in element e at displacement
+  /// u_full, at each of the barycentric points.
+  std::vector<StressStrain> element_stress_strain(int e, const Eigen::VectorXd& u_full,
+                                                  const std::vector<Eigen::Vector4d>& points) const;
 
  private:
   template <int P>
