@@ -7,6 +7,7 @@ add_executable(bbfem_cli
   bbfem/run_control.cpp
   bbfem/integrator_setup.cpp
   bbfem/divergence_check.cpp
+  bbfem/load_work.cpp
   bbfem/compare.cpp
   bbfem/reference_cache.cpp
   bbfem/svg_plot.cpp

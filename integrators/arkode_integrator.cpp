@@ -132,9 +132,9 @@ struct ArkodeIntegrator::Impl final : Adapter {
   }
 
   /// fi(y) = [v; -(D v + f(u) - f_ext)] into ydot.
-  void rhs(const double* y_data, double* ydot_data) {
+  void rhs(double t, const double* y_data, double* ydot_data) {
     Eigen::Map<Eigen::VectorXd> ydot(ydot_data, 2 * n);
-    forces(y_data);  // work = D v + f(u) - f_ext
+    forces(t, y_data);  // work = D v + f(u) - f_ext(t)
     ydot.head(n) = v;
     ydot.tail(n) = -work;
   }
@@ -142,7 +142,8 @@ struct ArkodeIntegrator::Impl final : Adapter {
   /// K at y (unless jok) and gamma to the linear solver: the condensed seam
   /// keeps gamma for its setup; full2n writes [[I, -gamma I], [gamma K,
   /// M + gamma D]] into Anew.
-  void linear_system(const double* y_data, bool jok, double gamma, SUNMatrix Anew, booleantype* jcur) {
+  void linear_system(double t, const double* y_data, bool jok, double gamma, SUNMatrix Anew, booleantype* jcur) {
+    at_time(t);  // a moving clamp's position enters K(u)
     const bool fresh = update_tangent(y_data, jok && !options.jacobian_every_step);
     *jcur = fresh ? SUNTRUE : SUNFALSE;
     if (condensed) {
@@ -153,15 +154,15 @@ struct ArkodeIntegrator::Impl final : Adapter {
     }
   }
 
-  static int rhs_callback(realtype, N_Vector yy, N_Vector ydot, void* data) {
+  static int rhs_callback(realtype t, N_Vector yy, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
-    return self->guard.run([&] { self->rhs(N_VGetArrayPointer(yy), N_VGetArrayPointer(ydot)); });
+    return self->guard.run([&] { self->rhs(t, N_VGetArrayPointer(yy), N_VGetArrayPointer(ydot)); });
   }
 
-  static int linear_system_callback(realtype, N_Vector yy, N_Vector, SUNMatrix Anew, SUNMatrix, booleantype jok,
+  static int linear_system_callback(realtype t, N_Vector yy, N_Vector, SUNMatrix Anew, SUNMatrix, booleantype jok,
                                     booleantype* jcur, realtype gamma, void* data, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(data);
-    return self->guard.run([&] { self->linear_system(N_VGetArrayPointer(yy), jok, gamma, Anew, jcur); });
+    return self->guard.run([&] { self->linear_system(t, N_VGetArrayPointer(yy), jok, gamma, Anew, jcur); });
   }
 
   /// The condensed mass matrix reads M from the system: nothing to fill.
@@ -192,6 +193,7 @@ struct ArkodeIntegrator::Impl final : Adapter {
   void set_step_limit(long steps) override {
     check(ARKStepSetMaxNumSteps(mem.get(), steps), "ARKStepSetMaxNumSteps");
   }
+  void set_stop_time(double t) override { check(ARKStepSetStopTime(mem.get(), t), "ARKStepSetStopTime"); }
   double current_step() const override {
     realtype h = 0;
     ARKStepGetCurrentStep(mem.get(), &h);
@@ -236,7 +238,7 @@ struct ArkodeIntegrator::Impl final : Adapter {
     *Anew = newton_matrix();
     *S = condensed ? condensed->linear_solver() : klu2n.get();
     booleantype jcur = SUNFALSE;
-    linear_system(y_at.data(), false, gamma, *Anew, &jcur);
+    linear_system(system.time(), y_at.data(), false, gamma, *Anew, &jcur);
     invalidate_tangent();
   }
 
@@ -266,10 +268,10 @@ const ArkodeOptions& ArkodeIntegrator::options() const { return impl_->options; 
 
 int ArkodeIntegrator::order() const { return impl_->order; }
 
-Eigen::VectorXd ArkodeIntegrator::rhs(double, const Eigen::VectorXd& y) {
+Eigen::VectorXd ArkodeIntegrator::rhs(double t, const Eigen::VectorXd& y) {
   impl_->require_size(y, "rhs");
   Eigen::VectorXd ydot(y.size());
-  impl_->rhs(y.data(), ydot.data());
+  impl_->rhs(t, y.data(), ydot.data());
   return ydot;
 }
 

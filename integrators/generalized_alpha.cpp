@@ -166,6 +166,7 @@ void GeneralizedAlpha::start(const State& state) {
       mass_solver_->factor(system_.mass());
     }
     Eigen::VectorXd r;
+    system_.set_time(state.t, Side::after);
     system_.residual(state.u, state.v, Eigen::VectorXd::Zero(state.u.size()), r);
     r = -r;
     mass_solver_->solve(r);
@@ -195,6 +196,10 @@ void GeneralizedAlpha::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, doub
   newton.tol = options_.tol;
   newton.max_iterations = options_.max_iterations;
   newton.lag_ratio = options_.lag_ratio;
+  // The balance at t_{n+1-alpha_f} (Chung & Hulbert 1993, eq. 6: the
+  // loads there, here with the prescribed motion at the same time).
+  const double t_mid = step_time() + (1 - parameters_.alpha_f) * h;
+  system_.set_time(t_mid, Side::before);
   problem_->begin(u, v, a_, h);
   Eigen::VectorXd x = problem_->initial_guess();
   NewtonResult result;
@@ -218,6 +223,7 @@ void GeneralizedAlpha::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, doub
   last_u_mid_ = problem_->u_mid();
   last_v_mid_ = problem_->v_mid();
   last_a_mid_ = problem_->a_mid();
+  last_t_mid_ = t_mid;
   u = problem_->u_new();
   v = problem_->v_new();
   a_ = std::move(x);
@@ -226,6 +232,7 @@ void GeneralizedAlpha::attempt_step(Eigen::VectorXd& u, Eigen::VectorXd& v, doub
 
 double GeneralizedAlpha::residual_norm() {
   if (last_u_mid_.size() == 0) return std::numeric_limits<double>::quiet_NaN();
+  system_.set_time(last_t_mid_, Side::before);
   Eigen::VectorXd r, f, d;
   system_.mass().multiply(last_a_mid_, r);
   system_.internal_force(last_u_mid_, f);

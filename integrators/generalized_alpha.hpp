@@ -167,6 +167,7 @@ class GeneralizedAlpha final : public FixedStepIntegrator {
   Eigen::VectorXd a_;  // acceleration at the current state
   // The last accepted step's balance points (empty before the first step).
   Eigen::VectorXd last_u_mid_, last_v_mid_, last_a_mid_;
+  double last_t_mid_ = 0;
   double dissipated_ = 0;
 };
 

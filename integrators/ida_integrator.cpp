@@ -129,11 +129,11 @@ struct IdaIntegrator::Impl final : Adapter {
   }
 
   /// F(y, y') = [u' - v; M v' + D v + f(u) - f_ext] into r.
-  void residual(const double* y_data, const double* yp_data, double* r_data) {
+  void residual(double t, const double* y_data, const double* yp_data, double* r_data) {
     const Eigen::Map<const Eigen::VectorXd> ypv(yp_data, 2 * n);
     Eigen::Map<Eigen::VectorXd> r(r_data, 2 * n);
     require_finite(ypv);
-    forces(y_data);  // work = D v + f(u) - f_ext
+    forces(t, y_data);  // work = D v + f(u) - f_ext(t)
     vp = ypv.tail(n);
     system.mass().multiply_add(1.0, vp, work);
     r.head(n) = ypv.head(n) - v;
@@ -142,7 +142,8 @@ struct IdaIntegrator::Impl final : Adapter {
 
   /// Evaluates K at y and hands cj to the linear solver: the condensed seam
   /// keeps cj for its setup; full2n writes [[cj I, -I], [K, cj M + D]] into A.
-  void jacobian(double cj, const double* y_data, SUNMatrix A) {
+  void jacobian(double t, double cj, const double* y_data, SUNMatrix A) {
+    at_time(t);  // a moving clamp's position enters K(u)
     update_tangent(y_data, false);
     if (condensed) {
       condensed->set_coefficient(cj);
@@ -152,16 +153,16 @@ struct IdaIntegrator::Impl final : Adapter {
     }
   }
 
-  static int residual_callback(realtype, N_Vector yy, N_Vector ypp, N_Vector rr, void* data) {
+  static int residual_callback(realtype t, N_Vector yy, N_Vector ypp, N_Vector rr, void* data) {
     auto* self = static_cast<Impl*>(data);
     return self->guard.run(
-        [&] { self->residual(N_VGetArrayPointer(yy), N_VGetArrayPointer(ypp), N_VGetArrayPointer(rr)); });
+        [&] { self->residual(t, N_VGetArrayPointer(yy), N_VGetArrayPointer(ypp), N_VGetArrayPointer(rr)); });
   }
 
-  static int jacobian_callback(realtype, realtype cj, N_Vector yy, N_Vector, N_Vector, SUNMatrix A, void* data,
+  static int jacobian_callback(realtype t, realtype cj, N_Vector yy, N_Vector, N_Vector, SUNMatrix A, void* data,
                                N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(data);
-    return self->guard.run([&] { self->jacobian(cj, N_VGetArrayPointer(yy), A); });
+    return self->guard.run([&] { self->jacobian(t, cj, N_VGetArrayPointer(yy), A); });
   }
 
   int advance(double t_out, bool one_step, double* t_reached) override {
@@ -182,6 +183,7 @@ struct IdaIntegrator::Impl final : Adapter {
     return steps;
   }
   void set_step_limit(long steps) override { check(IDASetMaxNumSteps(mem.get(), steps), "IDASetMaxNumSteps"); }
+  void set_stop_time(double t) override { check(IDASetStopTime(mem.get(), t), "IDASetStopTime"); }
   double current_step() const override {
     realtype h = 0;
     IDAGetCurrentStep(mem.get(), &h);
@@ -223,7 +225,7 @@ struct IdaIntegrator::Impl final : Adapter {
     invalidate_tangent();
     *A = condensed ? condensed->matrix() : J.get();
     *S = condensed ? condensed->linear_solver() : klu2n.get();
-    jacobian(cj, y_at.data(), *A);
+    jacobian(system.time(), cj, y_at.data(), *A);
     invalidate_tangent();
   }
 
@@ -259,15 +261,15 @@ double IdaIntegrator::residual_norm() {
   check(IDAGetDky(m.mem.get(), t, 0, y.get()), "IDAGetDky");
   check(IDAGetDky(m.mem.get(), t, 1, yp.get()), "IDAGetDky");
   Eigen::VectorXd r(2 * m.n);
-  m.residual(N_VGetArrayPointer(y.get()), N_VGetArrayPointer(yp.get()), r.data());
+  m.residual(t, N_VGetArrayPointer(y.get()), N_VGetArrayPointer(yp.get()), r.data());
   return r.tail(m.n).norm();
 }
 
-Eigen::VectorXd IdaIntegrator::residual(double, const Eigen::VectorXd& y, const Eigen::VectorXd& yp) {
+Eigen::VectorXd IdaIntegrator::residual(double t, const Eigen::VectorXd& y, const Eigen::VectorXd& yp) {
   impl_->require_size(y, "residual");
   impl_->require_size(yp, "residual");
   Eigen::VectorXd r(y.size());
-  impl_->residual(y.data(), yp.data(), r.data());
+  impl_->residual(t, y.data(), yp.data(), r.data());
   return r;
 }
 

@@ -149,6 +149,10 @@ void ImplicitEuler::take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, 
   newton.single_iteration = linearized;
   newton.lag_ratio = options_.lag_ratio;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
+  // The balance at t_{n+1}: loads and prescribed motion there, with the
+  // slopes of the step's own segment at a kink.
+  const double t_end = step_time() + h;
+  system_.set_time(t_end, Side::before);
   problem_->begin(u, v, h, linearized ? system_.semidefinite_tangent() : tangent());
   NewtonResult result;
   try {
@@ -165,6 +169,7 @@ void ImplicitEuler::take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, 
   if (!u_new.allFinite() || !w.allFinite()) throw StateError("the state is not finite");
   last_step_.v_start = v;
   last_step_.h = h;
+  last_step_.t = t_end;
   u = u_new;
   v = w;
   last_step_.u = u;
@@ -176,7 +181,8 @@ void ImplicitEuler::take_step(Eigen::VectorXd& u, Eigen::VectorXd& v, double h, 
 
 double ImplicitEuler::residual_norm() {
   if (last_step_.h == 0) return std::numeric_limits<double>::quiet_NaN();
-  const auto& [u, v, v_start, h] = last_step_;
+  const auto& [u, v, v_start, h, t] = last_step_;
+  system_.set_time(t, Side::before);
   Eigen::VectorXd r, f, d;
   system_.mass().multiply((v - v_start) / h, r);
   system_.internal_force(u, f);

@@ -114,6 +114,7 @@ class ImplicitEuler final : public FixedStepIntegrator {
   struct {
     Eigen::VectorXd u, v, v_start;  // u+, v+ and the step's initial v
     double h = 0;                   // 0: no step yet
+    double t = 0;                   // its end time t_{n+1}
   } last_step_;
 };
 

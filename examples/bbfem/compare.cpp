@@ -84,7 +84,7 @@ struct Run {
 
 Run simulate(const Problem& problem, const IntegratorSpec& spec) {
   Run run;
-  MechanicalSystem system(problem.model, mechanical_options(problem.scene), external_load(problem));
+  MechanicalSystem system(problem.model, mechanical_options(problem.scene), timed_loads(problem));
   std::unique_ptr<TimeIntegrator> integrator;
   try {
     integrator = make_integrator(integrator_options(spec), system,

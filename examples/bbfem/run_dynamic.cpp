@@ -4,6 +4,7 @@
 #include <bbfem/io/checkpoint.hpp>
 #include "divergence_check.hpp"
 #include "integrator_setup.hpp"
+#include "load_work.hpp"
 #include <bbfem/fem/mechanical_system.hpp>
 #include <bbfem/integrators/fixed_step.hpp>
 #include "outputs.hpp"
@@ -43,18 +44,27 @@ class Progress {
   bool printed_ = false;
 };
 
-/// The energies at (u, v): gravity and face loads are constant in time, so
-/// their potential and work are exact dot products with u; the dissipated
-/// energy is the stepper's own integral over its steps.
+/// The energies at (u, v), the system at time t: constant gravity and face
+/// loads have a potential and work that are exact dot products with u; a
+/// load s(t) F adds its s' part from `work` (load_work.hpp); the dissipated
+/// energy is the stepper's own integral over its steps. Kinetic and elastic
+/// energy include the moving clamps (whose supports' work is not booked).
 EnergyRow energies(double t, const Problem& p, const MechanicalSystem& system, const TimeIntegrator& integrator,
                    double dissipated_before, const Eigen::VectorXd& u_free, const Eigen::VectorXd& v_free,
-                   const Eigen::VectorXd& u_full) {
+                   const Eigen::VectorXd& u_full, const LoadWork& work) {
   EnergyRow e;
   e.t = t;
   e.kinetic = system.kinetic_energy(v_free);
   e.elastic = system.elastic_energy(u_free);
-  if (p.gravity_force.size()) e.gravity = 0.0 - p.gravity_force.dot(u_full);  // 0, not -0, at rest
-  if (p.traction_force.size()) e.external_work = p.traction_force.dot(u_full);
+  if (p.gravity_force.size()) e.gravity = 0.0 - p.scene.gravity_scale.value(t) * p.gravity_force.dot(u_full);  // 0, not -0, at rest
+  const bool unit_scales = std::all_of(p.scene.loads.begin(), p.scene.loads.end(), [](const LoadSpec& l) {
+    return l.scale.is_constant() && l.scale.points().front()[1] == 1;
+  });
+  if (p.traction_force.size() && unit_scales) e.external_work = p.traction_force.dot(u_full);
+  else
+    for (std::size_t k = 0; k < p.load_forces.size(); ++k)
+      e.external_work += p.scene.loads[k].scale.value(t) * p.load_forces[k].dot(u_full);
+  e.external_work -= work.correction();
   e.dissipated = dissipated_before + integrator.dissipated();
   return e;
 }
@@ -79,7 +89,7 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
   double seconds_checkpoints = 0;
   const Scene& scene = problem.scene;
   const Model& model = *problem.model;
-  MechanicalSystem system(problem.model, mechanical_options(scene), external_load(problem));
+  MechanicalSystem system(problem.model, mechanical_options(scene), timed_loads(problem));
   const IntegratorOptions options = integrator_options(scene.integrator);
   std::unique_ptr<TimeIntegrator> stepper;
   try {
@@ -137,13 +147,21 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
   const auto before = [&](const char* counter) -> long {
     return counters_before.contains(counter) ? counters_before[counter].get<long>() : 0;
   };
-  DivergenceCheck divergence(model, !system.has_damping());
+  // The energy bound holds where the energy is conserved: no damping, and
+  // no moving clamp (its support does work that energy.csv does not book).
+  DivergenceCheck divergence(model, !system.has_damping() && !system.has_motion());
+  LoadWork load_work(problem);
+  if (resuming) load_work.restore(resumed.reals);
   if (resuming) divergence.restore(real_or("divergence.total0", 0.0), real_or("divergence.reference", 0.0));
   // Records the output time t, then checks the state for divergence (after
   // t = 0): the row of a diverged state is kept, whole, to show it.
   auto record = [&](double t) {
-    const Eigen::VectorXd u_full = expand_from_free(model, u), v_full = expand_from_free(model, v);
-    const EnergyRow energy = energies(t, problem, system, *stepper, dissipated_before, u, v, u_full);
+    // Full vectors: the moving clamps at their prescribed place and velocity.
+    system.set_time(t, Side::before);
+    const Eigen::VectorXd u_full = system.full_displacement(t, u),
+                          v_full = system.full_velocity(t, v, Side::before);
+    load_work.sample(t, u_full);
+    const EnergyRow energy = energies(t, problem, system, *stepper, dissipated_before, u, v, u_full, load_work);
     out.record(t, u_full, v_full, energy, system.momentum(u, v));
     const IntegratorSummary st = stepper->summary();
     const MechanicalCounters& mc = system.counters();
@@ -226,6 +244,7 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
     c.reals["checkpoint_every"] = every;
     c.reals["divergence.total0"] = divergence.total0();
     c.reals["divergence.reference"] = divergence.reference();
+    load_work.save(c.reals);
     c.texts["method"] = stepper->method();
     c.texts["settings"] = settings.dump();
     out.save(c);

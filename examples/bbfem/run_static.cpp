@@ -63,7 +63,11 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   Timer total;
   const Scene& scene = problem.scene;
   const Model& model = *problem.model;
-  const Eigen::VectorXd f = external_load(problem);
+  // The static solve is the equilibrium at time.end: the loads' time
+  // functions and the clamps' motion evaluated there.
+  const double t_static = scene.time.end;
+  const bool moving = !model.motion.empty();
+  const Eigen::VectorXd f = restrict_to_free(model, external_load_full(problem, t_static));
   const bool linear = scene.material.model == MaterialSpec::Model::linear;
   // As MechanicalSystem::symmetric_tangent(): all but the paper force's.
   const bool symmetric = linear || scene.material.corotation == MaterialSpec::Corotation::consistent;
@@ -74,10 +78,11 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   std::string failure;
   std::unique_ptr<MechanicalSystem> system;
   LoadPath path(problem);
-  if (linear) {
+  if (linear && !moving) {
     r = solve_linear_static(model, f, *solver);
   } else {
     system = std::make_unique<MechanicalSystem>(problem.model, mechanical_options(scene), f);
+    system->set_time(t_static);
     StaticOptions stepped = options;
     stepped.observer = [&path](const LoadStep& step, const Eigen::VectorXd& u) { path.add(step, u); };
     try {
@@ -89,15 +94,18 @@ void run_static(const Problem& problem, const std::string& out_dir) {
   }
 
   OutputFolder out(out_dir, problem);
-  const Eigen::VectorXd u = expand_from_free(model, r.u);
   const double lambda = r.load_factor;
+  Eigen::VectorXd u = expand_from_free(model, r.u);
+  if (moving) u += lambda * (system->full_displacement(t_static, r.u) - u);  // the clamps where the solve left them
   EnergyRow energy;
   // Elastic energy (1/2 u.K u = 1/2 u.f at a linear equilibrium); the
   // potential of gravity is -lambda f_g.u (relative to the rest shape), the
   // work of the face loads lambda f_l.u.
-  energy.elastic = linear ? 0.5 * r.u.dot(f) : system->elastic_energy(r.u);
-  if (problem.gravity_force.size()) energy.gravity = 0.0 - lambda * problem.gravity_force.dot(u);
-  if (problem.traction_force.size()) energy.external_work = lambda * problem.traction_force.dot(u);
+  energy.elastic = system ? system->elastic_energy(r.u) : 0.5 * r.u.dot(f);
+  if (problem.gravity_force.size())
+    energy.gravity = 0.0 - lambda * scene.gravity_scale.value(t_static) * problem.gravity_force.dot(u);
+  for (std::size_t k = 0; k < problem.load_forces.size(); ++k)
+    energy.external_work += lambda * scene.loads[k].scale.value(t_static) * problem.load_forces[k].dot(u);
   out.record(0.0, u, Eigen::VectorXd::Zero(u.size()), energy, MechanicalSystem::Momentum{});
   out.flush();
   if (!linear) path.write(out_dir);

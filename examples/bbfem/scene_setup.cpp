@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <iostream>
@@ -126,8 +127,10 @@ Problem set_up(const Scene& scene, const std::string& out_dir) {
   if (!scene.loads.empty()) {
     const std::vector<BoundaryFace> faces = boundary_faces(p.model->mesh);
     p.traction_force = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(p.model->space.num_control_points()));
-    for (std::size_t k = 0; k < scene.loads.size(); ++k)
-      p.traction_force += traction_load(*p.model, faces, scene.loads[k], static_cast<int>(k), scene.source);
+    for (std::size_t k = 0; k < scene.loads.size(); ++k) {
+      p.load_forces.push_back(traction_load(*p.model, faces, scene.loads[k], static_cast<int>(k), scene.source));
+      p.traction_force += p.load_forces.back();
+    }
   }
   for (std::size_t k = 0; k < scene.probes.size(); ++k) {
     const ProbeSpec& probe = scene.probes[k];
@@ -150,6 +153,37 @@ Eigen::VectorXd external_load(const Problem& p) {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(p.model->num_free());
   if (p.gravity_force.size()) f += restrict_to_free(*p.model, p.gravity_force);
   if (p.traction_force.size()) f += restrict_to_free(*p.model, p.traction_force);
+  return f;
+}
+
+}  // namespace bbfem::cli
+
+namespace bbfem::cli {
+
+bool loads_vary(const Problem& p) {
+  if (p.gravity_force.size() && !p.scene.gravity_scale.is_constant()) return true;
+  for (const LoadSpec& l : p.scene.loads)
+    if (!l.scale.is_constant()) return true;
+  return false;
+}
+
+std::vector<TimedLoad> timed_loads(const Problem& p) {
+  const bool scaled = p.scene.gravity_scale.points().front()[1] != 1 ||
+                      std::any_of(p.scene.loads.begin(), p.scene.loads.end(),
+                                  [](const LoadSpec& l) { return l.scale.points().front()[1] != 1; });
+  if (!loads_vary(p) && !scaled) return {TimedLoad{external_load(p), TimeFunction()}};
+  std::vector<TimedLoad> loads;
+  if (p.gravity_force.size()) loads.push_back({restrict_to_free(*p.model, p.gravity_force), p.scene.gravity_scale});
+  for (std::size_t k = 0; k < p.load_forces.size(); ++k)
+    loads.push_back({restrict_to_free(*p.model, p.load_forces[k]), p.scene.loads[k].scale});
+  if (loads.empty()) loads.push_back({Eigen::VectorXd::Zero(p.model->num_free()), TimeFunction()});
+  return loads;
+}
+
+Eigen::VectorXd external_load_full(const Problem& p, double t) {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(p.model->space.num_control_points()));
+  if (p.gravity_force.size()) f += p.scene.gravity_scale.value(t) * p.gravity_force;
+  for (std::size_t k = 0; k < p.load_forces.size(); ++k) f += p.scene.loads[k].scale.value(t) * p.load_forces[k];
   return f;
 }
 

@@ -434,7 +434,7 @@ CaseData case_data(const Case& c) {
   d.undamped = d.scene.damping_mass == 0 && d.scene.damping_stiffness == 0;
   d.free_body = d.scene.fixed.empty() && d.scene.gravity.isZero(0) && d.scene.loads.empty();
   if (d.free_body) {
-    MechanicalSystem system(d.problem.model, mechanical_options(d.scene), external_load(d.problem));
+    MechanicalSystem system(d.problem.model, mechanical_options(d.scene), timed_loads(d.problem));
     Eigen::VectorXd ex = Eigen::VectorXd::Zero(m.num_free());
     for (Eigen::Index k = 0; k < ex.size(); k += 3) ex[k] = 1;
     d.mass = 2 * system.kinetic_energy(ex);

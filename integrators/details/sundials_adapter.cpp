@@ -74,9 +74,25 @@ Adapter::Adapter(MechanicalSystem& s, std::string name, const CommonSettings& co
 
 Adapter::~Adapter() = default;
 
-void Adapter::forces(const double* y_data) {
+void Adapter::at_time(double t) { system.set_time(t, t >= segment_end_ ? Side::before : Side::after); }
+
+double Adapter::next_breakpoint(double t) const {
+  const std::vector<double>& b = system.breakpoints();
+  const auto it = std::upper_bound(b.begin(), b.end(), t);
+  return it == b.end() ? std::numeric_limits<double>::infinity() : *it;
+}
+
+void Adapter::start_segment(double t, bool first) {
+  segment_end_ = next_breakpoint(t);
+  at_time(t);
+  start(t, first);
+  if (std::isfinite(segment_end_)) set_stop_time(segment_end_);
+}
+
+void Adapter::forces(double t, const double* y_data) {
   const Eigen::Map<const Eigen::VectorXd> yv(y_data, 2 * n);
   require_finite(yv);
+  at_time(t);
   u = yv.head(n);
   v = yv.tail(n);
   system.internal_force(u, f);  // refreshes the rotations
@@ -168,6 +184,7 @@ void Adapter::step_with_dissipation(double t_out, double* t_reached) {
     const int flag = dense(tq, out);
     guard.rethrow_if_any();  // ARKODE's Hermite interpolant of degree > 3 evaluates fi
     if (flag < 0) fail(dense_function(), flag);
+    at_time(tq);  // the dissipation at tq (a moving clamp's velocity there)
   };
   for (;;) {
     const double tn = current_time();
@@ -198,7 +215,7 @@ void Adapter::step_to(State& state, double t_out) {
       carried_ += integrator_counters();
       ++restarts_;
     }
-    start(state.t, !started_);
+    start_segment(state.t, !started_);
     started_ = true;
     ledger_.t_done = state.t;
   }
@@ -219,10 +236,23 @@ void Adapter::step_to(State& state, double t_out) {
     message.text.clear();
     double t_reached = state.t;
     try {
-      if (system.has_damping()) {
-        step_with_dissipation(t_out, &t_reached);
-      } else {
-        solve(t_out, false, &t_reached);  // steps past t_out and interpolates y(t_out)
+      for (;;) {
+        // Up to t_out or the breakpoint before it, where the integrator stops.
+        const double target = std::min(t_out, segment_end_);
+        if (system.has_damping()) {
+          step_with_dissipation(target, &t_reached);
+        } else {
+          solve(target, false, &t_reached);  // steps past t_out (not past a stop time) and interpolates y(t_out)
+        }
+        if (target < segment_end_) break;
+        // At a breakpoint: a slope of a load or of a motion changes (a
+        // moving clamp's velocity jumps), so restart there, from the state
+        // reached, as a new initial value problem (IDA: consistent y' on the
+        // new segment).
+        carried_ += integrator_counters();
+        start_segment(target, false);
+        ledger_.t_done = target;
+        if (t_out <= target) break;
       }
     } catch (...) {
       // The state at the last time the integrator reached; passing it

@@ -21,6 +21,8 @@
 
 #include <Eigen/Core>
 
+#include <limits>
+
 #include <string>
 
 namespace bbfem::sundials {
@@ -83,10 +85,14 @@ class Adapter {
   CscMatrix K;  // the tangent at the latest Jacobian evaluation
   bool tangent_valid = false;
 
-  /// work = D v + f(u) - f_ext at y = [u; v] (y of length 2n), the part of
-  /// the residual both forms share; refreshes the rotations. Throws
+  /// Sets the system's time to t (loads and prescribed motion), with the
+  /// slopes of the segment being integrated: at the breakpoint that ends it,
+  /// those before the kink.
+  void at_time(double t);
+  /// work = D v + f(u) - f_ext(t) at y = [u; v] (y of length 2n), the part
+  /// of the residual both forms share; refreshes the rotations. Throws
   /// RecoverableError for a non-finite y or too many inverted elements.
-  void forces(const double* y_data);
+  void forces(double t, const double* y_data);
   /// Evaluates K = K(u) of y (which refreshes a rotating D too) unless
   /// `reuse` and K is there; a linear material's K is evaluated once.
   /// Returns whether K is fresh.
@@ -105,6 +111,8 @@ class Adapter {
   virtual int dense(double t, N_Vector out) = 0;
   virtual double current_time() const = 0;
   virtual long current_steps() const = 0;
+  /// Makes the integrator stop exactly at t (IDASetStopTime, ARKStepSetStopTime).
+  virtual void set_stop_time(double t) = 0;
   /// The step size being attempted (IDAGetCurrentStep, ARKStepGetCurrentStep).
   virtual double current_step() const = 0;
   /// Limits the steps of the next solve call (IDASetMaxNumSteps,
@@ -132,8 +140,16 @@ class Adapter {
   void solve(double t_out, bool one_step, double* t_reached);
   void step_with_dissipation(double t_out, double* t_reached);
 
+  /// The first breakpoint of the system after t (infinity when none).
+  double next_breakpoint(double t) const;
+  /// (Re)starts at t from y: the segment up to the next breakpoint, its stop time.
+  void start_segment(double t, bool first);
+
   const std::string name_;
   bool started_ = false;
+  /// The end of the segment between breakpoints being integrated: the
+  /// integrator stops there and restarts (infinity: no breakpoint ahead).
+  double segment_end_ = std::numeric_limits<double>::infinity();
   State last_;                 // what the last step_to returned
   IntegratorSummary carried_;  // integrator counters of the runs before the latest restart
   long restarts_ = 0;

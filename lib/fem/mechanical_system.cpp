@@ -103,12 +103,22 @@ MechanicalSystem::MechanicalSystem(Model model, const MechanicalOptions& options
 
 MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const MechanicalOptions& options,
                                    Eigen::VectorXd f_ext)
-    : model_(require_model(std::move(shared))), options_(options), f_ext_(std::move(f_ext)),
+    : MechanicalSystem(std::move(shared), options, std::vector<TimedLoad>{TimedLoad{std::move(f_ext), TimeFunction()}}) {}
+
+MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const MechanicalOptions& options,
+                                   std::vector<TimedLoad> loads)
+    : model_(require_model(std::move(shared))), options_(options), loads_(std::move(loads)),
       rest_(std::make_unique<Rest>()) {
   const Model& model = *model_;
-  if (f_ext_.size() != model.num_free())
-    throw InputError("MechanicalSystem: the external force has " + std::to_string(f_ext_.size()) +
-                     " entries, the model " + std::to_string(model.num_free()) + " free DOFs");
+  for (const TimedLoad& load : loads_)
+    if (load.force.size() != model.num_free())
+      throw InputError("MechanicalSystem: the external force has " + std::to_string(load.force.size()) +
+                       " entries, the model " + std::to_string(model.num_free()) + " free DOFs");
+  {
+    std::vector<std::vector<double>> lists{model.motion.breakpoints()};
+    for (const TimedLoad& load : loads_) lists.push_back(load.scale.breakpoints());
+    breakpoints_ = merge_breakpoints(lists);
+  }
   if (!(options.damping_mass >= 0) || !(options.damping_stiffness >= 0))
     throw InputError("MechanicalSystem: damping coefficients must be >= 0");
   if (needs_consistent(options.tangent) && !is_linear() && model.material.corotation == CorotationForce::paper)
@@ -127,6 +137,8 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
       damping_values_[k] = options.damping_mass * M_.values[k] +
                            (options.damping_stiffness != 0 ? options.damping_stiffness * K_damp.values[k] : 0.0);
   }
+  if (has_motion()) couple_motion();
+  set_time(0.0);
   if (is_linear()) return;  // f = K_rest u: no element-wise data needed
   with_degree(model.degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
@@ -148,6 +160,102 @@ MechanicalSystem::MechanicalSystem(std::shared_ptr<const Model> shared, const Me
 }
 
 MechanicalSystem::~MechanicalSystem() = default;
+
+void MechanicalSystem::couple_motion() {
+  // The free rows of M and (linear material) K against the moving clamps'
+  // full columns, element by element; built once, so triplets are fine.
+  const Model& m = *model_;
+  const int full = 3 * m.space.num_control_points();
+  std::vector<Eigen::Triplet<double>> mass, stiffness;
+  with_degree(m.degree(), [&](auto P) {
+    constexpr int p = decltype(P)::value;
+    constexpr int N = kN<p>;
+    for (int e = 0; e < m.mesh.num_tets(); ++e) {
+      const int* nodes = m.space.nodes(e);
+      bool touches = false;
+      for (int i = 0; i < N; ++i) touches = touches || m.motion.moves(nodes[i]);
+      if (!touches) continue;
+      const ElementData& d = m.elements[e];
+      const ScalarElementMatrix<p> Me = mass_matrix<p>(d.geometry, d.density);
+      ElementMatrix<p> Ke;
+      if (is_linear()) Ke = stiffness_matrix<p>(d.geometry, d.lame);
+      for (int i = 0; i < N; ++i)
+        for (int ci = 0; ci < 3; ++ci) {
+          const int row = m.dofs(nodes[i], ci);
+          if (row < 0) continue;
+          for (int j = 0; j < N; ++j) {
+            if (!m.motion.moves(nodes[j])) continue;
+            mass.emplace_back(row, 3 * nodes[j] + ci, Me(i, j));
+            if (is_linear())
+              for (int cj = 0; cj < 3; ++cj) stiffness.emplace_back(row, 3 * nodes[j] + cj, Ke(3 * i + ci, 3 * j + cj));
+          }
+        }
+    }
+  });
+  M_fp_.resize(size(), full);
+  M_fp_.setFromTriplets(mass.begin(), mass.end());
+  if (is_linear()) {
+    K_fp_.resize(size(), full);
+    K_fp_.setFromTriplets(stiffness.begin(), stiffness.end());
+  }
+}
+
+void MechanicalSystem::set_time(double t, Side side) {
+  time_ = t;
+  f_ext_.setZero(size());
+  for (const TimedLoad& load : loads_) {
+    const double s = load.scale.value(t);
+    if (s != 0) f_ext_ += s * load.force;
+  }
+  if (!has_motion()) return;
+  const Model& m = *model_;
+  const int full = 3 * m.space.num_control_points();
+  up_.setZero(full);
+  vp_.setZero(full);
+  ap_.setZero(full);
+  m.motion.evaluate(t, side, m.space.rest_positions, &up_, &vp_, &ap_);
+  // The coupling of the free equations to the prescribed rates (file comment).
+  f_ext_ -= M_fp_ * ap_;
+  if (options_.damping_mass != 0) f_ext_ -= options_.damping_mass * (M_fp_ * vp_);
+  if (options_.damping_stiffness != 0 && !damping_rotates()) f_ext_ -= options_.damping_stiffness * (K_fp_ * vp_);
+}
+
+void MechanicalSystem::set_static_motion(double s) {
+  set_time(time_);
+  if (!has_motion()) return;
+  f_ext_.setZero(size());
+  for (const TimedLoad& load : loads_) {
+    const double scale = load.scale.value(time_);
+    if (scale != 0) f_ext_ += scale * load.force;
+  }
+  up_ *= s;
+  vp_.setZero();
+  ap_.setZero();
+}
+
+Eigen::VectorXd MechanicalSystem::with_prescribed(const Eigen::VectorXd& free, const Eigen::VectorXd& prescribed) const {
+  Eigen::VectorXd full = expand_from_free(*model_, free);
+  if (has_motion()) full += prescribed;
+  return full;
+}
+
+Eigen::VectorXd MechanicalSystem::full_displacement(double t, const Eigen::VectorXd& u) const {
+  Eigen::VectorXd full = expand_from_free(*model_, u);
+  model_->motion.evaluate(t, Side::after, model_->space.rest_positions, &full, nullptr, nullptr);
+  return full;
+}
+
+Eigen::VectorXd MechanicalSystem::full_velocity(double t, const Eigen::VectorXd& v, Side side) const {
+  Eigen::VectorXd full = expand_from_free(*model_, v);
+  model_->motion.evaluate(t, side, model_->space.rest_positions, nullptr, &full, nullptr);
+  return full;
+}
+
+Eigen::VectorXd MechanicalSystem::full_acceleration(double t, const Eigen::VectorXd& a, Side side) const {
+  Eigen::VectorXd full = expand_from_free(*model_, a);
+  model_->motion.evaluate(t, side, model_->space.rest_positions, nullptr, nullptr, &full);
+  return full;
+}
 
 CorotationOptions MechanicalSystem::corotation() const {
   CorotationOptions o;
@@ -193,8 +301,8 @@ void MechanicalSystem::evaluate_damping(const Eigen::VectorXd& u, const Eigen::V
   const auto& rest = rest_->elements<P>();
   const Material<N>& material = rest_->material<P>();
   Timer timer;
-  const Eigen::VectorXd u_full = expand_from_free(m, u);
-  const Eigen::VectorXd v_full = v ? expand_from_free(m, *v) : Eigen::VectorXd();
+  const Eigen::VectorXd u_full = with_prescribed(u, up_);
+  const Eigen::VectorXd v_full = v ? with_prescribed(*v, vp_) : Eigen::VectorXd();
   const double beta = options_.damping_stiffness, alpha = options_.damping_mass;
   CscMatrix Dm;
   if (D) take_pattern(m.pattern, nullptr, Dm);
@@ -253,7 +361,7 @@ void MechanicalSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Cs
   }
   const Material<N>& material = *chosen;
   Timer phase;
-  const Eigen::VectorXd u_full = expand_from_free(m, u);
+  const Eigen::VectorXd u_full = with_prescribed(u, up_);
   f.setZero(size());
   if (K && (K->n != m.pattern.n || K->row_index.size() != m.pattern.row_index.size())) *K = m.pattern;
   const int ne = m.mesh.num_tets();
@@ -330,6 +438,7 @@ void MechanicalSystem::internal_force(const Eigen::VectorXd& u, Eigen::VectorXd&
   if (is_linear()) {
     Timer timer;
     K_rest_.multiply_transposed(u, f);  // K is symmetric: the same sums as K u, gathered in parallel
+    if (has_motion()) f += K_fp_ * up_;
     ++counters_.force_evaluations;
     counters_.seconds_assembly += timer.seconds();
     return;
@@ -376,7 +485,7 @@ double MechanicalSystem::internal_force_scale(const Eigen::VectorXd& u) const {
     }
     return s.norm();
   }
-  const Eigen::VectorXd u_full = expand_from_free(*model_, u);
+  const Eigen::VectorXd u_full = with_prescribed(u, up_);
   return with_degree(model_->degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
     constexpr int N = kN<p>;
@@ -411,13 +520,30 @@ void MechanicalSystem::residual(const Eigen::VectorXd& u, const Eigen::VectorXd&
 }
 
 double MechanicalSystem::kinetic_energy(const Eigen::VectorXd& v) const {
+  if (has_motion()) {
+    // Element by element over the full velocity, moving clamps included.
+    const Eigen::VectorXd v_full = with_prescribed(v, vp_);
+    return with_degree(model_->degree(), [&](auto P) {
+      constexpr int p = decltype(P)::value;
+      constexpr int N = kN<p>;
+      return sum_over_elements(model_->mesh.num_tets(), [&](int e) {
+        const ElementData& d = model_->elements[e];
+        const ScalarElementMatrix<p> Me = mass_matrix<p>(d.geometry, d.density);
+        const int* nodes = model_->space.nodes(e);
+        double sum = 0;
+        for (int i = 0; i < N; ++i)
+          for (int j = 0; j < N; ++j) sum += Me(i, j) * v_full.segment<3>(3 * nodes[i]).dot(v_full.segment<3>(3 * nodes[j]));
+        return 0.5 * sum;
+      });
+    });
+  }
   Eigen::VectorXd Mv;
   M_.multiply(v, Mv);
   return 0.5 * v.dot(Mv);
 }
 
 MechanicalSystem::Momentum MechanicalSystem::momentum(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const {
-  const Eigen::VectorXd u_full = expand_from_free(*model_, u), v_full = expand_from_free(*model_, v);
+  const Eigen::VectorXd u_full = with_prescribed(u, up_), v_full = with_prescribed(v, vp_);
   const int ne = model_->mesh.num_tets();
   // Per-element momenta in parallel, summed in element order.
   std::vector<Momentum> parts(ne);
@@ -449,12 +575,28 @@ MechanicalSystem::Momentum MechanicalSystem::momentum(const Eigen::VectorXd& u, 
 }
 
 double MechanicalSystem::elastic_energy(const Eigen::VectorXd& u) const {
+  if (is_linear() && has_motion()) {
+    // 1/2 u.K u over all DOFs, element by element (the moving clamps' u included).
+    const Eigen::VectorXd u_full = with_prescribed(u, up_);
+    return with_degree(model_->degree(), [&](auto P) {
+      constexpr int p = decltype(P)::value;
+      constexpr int N = kN<p>;
+      return sum_over_elements(model_->mesh.num_tets(), [&](int e) {
+        const ElementData& d = model_->elements[e];
+        const ElementMatrix<p> Ke = stiffness_matrix<p>(d.geometry, d.lame);
+        NodeVector<N> ue;
+        const int* nodes = model_->space.nodes(e);
+        for (int i = 0; i < N; ++i) ue.template segment<3>(3 * i) = u_full.segment<3>(3 * nodes[i]);
+        return 0.5 * ue.dot(Ke * ue);
+      });
+    });
+  }
   if (is_linear()) {
     Eigen::VectorXd Ku;
     K_rest_.multiply_transposed(u, Ku);  // K symmetric
     return 0.5 * u.dot(Ku);
   }
-  const Eigen::VectorXd u_full = expand_from_free(*model_, u);
+  const Eigen::VectorXd u_full = with_prescribed(u, up_);
   return with_degree(model_->degree(), [&](auto P) {
     constexpr int p = decltype(P)::value;
     constexpr int N = kN<p>;
@@ -467,7 +609,7 @@ double MechanicalSystem::elastic_energy(const Eigen::VectorXd& u) const {
 }
 
 std::vector<double> MechanicalSystem::det_F(const Eigen::VectorXd& u) const {
-  const Eigen::VectorXd u_full = expand_from_free(*model_, u);
+  const Eigen::VectorXd u_full = with_prescribed(u, up_);
   const int ne = model_->mesh.num_tets();
   std::vector<double> out(ne);
 #pragma omp parallel for schedule(static) if (ne >= kMinParallelElements)

@@ -1,17 +1,34 @@
 // The semi-discrete equations of motion over the free DOFs,
-//   M a + D v + f(u) = f_ext,
+//   M a + D v + f(u) = f_ext(t),
 // with Rayleigh damping D = alpha M + beta K_d only when asked for (K_d the
 // rest stiffness for a linear material, the corotated stiffness J^T K0 J
 // for a corotational one, so rigid motion is never damped), and
 // the one effective matrix every integrator's Newton matrix reduces to,
 //   A = alpha_M M + alpha_D D + alpha_K K(u),
 // filled into the model's fixed CSC pattern.
+//
+// Time: f_ext(t) = sum_k s_k(t) F_k (loads scaled by time functions), and
+// the clamped control points of a moving region follow their prescribed
+// motion u_p(t) (prescribed_motion.hpp). They stay eliminated: with the full
+// vectors split into free (f) and prescribed (p) parts, the free equations
+// are
+//   M_ff a_f + D_ff v_f + f_f(u_f, u_p) = f_ext,f - M_fp a_p - D_fp v_p,
+// so the internal force of the free DOFs is evaluated at the full
+// displacement (prescribed entries included) and the coupling terms
+// M_fp a_p and D_fp v_p (v_p, a_p the exact derivatives of the motion) go
+// into external_force(). A rotating D (corotational stiffness damping)
+// couples through damping_force() instead, where the element rates hold v_p.
+// set_time(t) evaluates all of this at t; every integrator calls it before
+// it evaluates forces (implicit Euler at t_{n+1}, generalized-alpha at
+// t_{n+1-alpha_f}, IDA and ARKODE in their callbacks at their t).
 #pragma once
 
 #include <bbfem/materials/material.hpp>
 #include <bbfem/fem/model.hpp>
+#include <bbfem/fem/time_function.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 #include <memory>
 #include <vector>
@@ -41,14 +58,24 @@ struct MechanicalCounters {
   double seconds_assembly = 0;   // scattering into the global vector / matrix
 };
 
+/// A load over the free DOFs scaled in time: scale(t) force.
+struct TimedLoad {
+  Eigen::VectorXd force;
+  TimeFunction scale;
+};
+
 class MechanicalSystem {
  public:
   /// f_ext: external load over the free DOFs (constant in time). The
   /// system shares the model; the second form takes a model by value (move
   /// one in, or it is copied). Throws InputError for a load of the wrong
   /// size, negative damping, or the projected tangent with the paper force.
+  /// The system starts at time 0.
   MechanicalSystem(std::shared_ptr<const Model> model, const MechanicalOptions& options, Eigen::VectorXd f_ext);
   MechanicalSystem(Model model, const MechanicalOptions& options, Eigen::VectorXd f_ext);
+  /// f_ext(t) = sum_k loads[k].scale(t) loads[k].force.
+  MechanicalSystem(std::shared_ptr<const Model> model, const MechanicalOptions& options,
+                   std::vector<TimedLoad> loads);
   ~MechanicalSystem();
   MechanicalSystem(const MechanicalSystem&) = delete;
   MechanicalSystem& operator=(const MechanicalSystem&) = delete;
@@ -72,7 +99,37 @@ class MechanicalSystem {
   /// damping this is beta sum_e J_e^T K0_e J_e v_e with the rotations at u
   /// (the force of the dissipation potential 1/2 beta du/dt . K0 du/dt).
   void damping_force(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  /// The right-hand side of the free equations at time(): the scaled loads
+  /// minus the motion's coupling M_fp a_p + D_fp v_p (the part of D that
+  /// does not rotate; see the file comment).
   const Eigen::VectorXd& external_force() const { return f_ext_; }
+
+  /// Evaluates the loads and the prescribed motion at t; at a kink of a
+  /// time function its slopes (the prescribed velocity) are those of `side`.
+  /// Every force, energy and full-vector function below refers to this time.
+  void set_time(double t, Side side = Side::after);
+  double time() const { return time_; }
+  /// For a static solve at time(): the prescribed displacement scaled by s
+  /// (a load factor), no inertial or damping coupling, external_force() the
+  /// loads alone.
+  void set_static_motion(double s);
+  /// Whether some clamped control points move.
+  bool has_motion() const { return !model_->motion.empty(); }
+  /// Whether f_ext or the motion changes in time.
+  bool time_dependent() const { return !breakpoints_.empty(); }
+  /// The kinks of the loads' time functions and of the motion, sorted: an
+  /// adaptive integrator stops and restarts there.
+  const std::vector<double>& breakpoints() const { return breakpoints_; }
+  /// The loads (free DOFs) and their time functions.
+  const std::vector<TimedLoad>& loads() const { return loads_; }
+
+  /// Full-length vectors (3 entries per control point, clamped ones
+  /// included) at time t from the free ones: the prescribed displacement,
+  /// velocity and acceleration of moving clamps in their entries, zero at
+  /// the other clamps (slopes of `side` at a kink).
+  Eigen::VectorXd full_displacement(double t, const Eigen::VectorXd& u) const;
+  Eigen::VectorXd full_velocity(double t, const Eigen::VectorXd& v, Side side = Side::after) const;
+  Eigen::VectorXd full_acceleration(double t, const Eigen::VectorXd& a, Side side = Side::after) const;
 
   /// Internal force f(u). Refreshes the element rotations of a rotating material.
   void internal_force(const Eigen::VectorXd& u, Eigen::VectorXd& f);
@@ -116,6 +173,7 @@ class MechanicalSystem {
   void residual(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
                 Eigen::VectorXd& r);
 
+  /// 1/2 v.M v of the whole body (the moving clamps' velocity at time() included).
   double kinetic_energy(const Eigen::VectorXd& v) const;
   /// Linear momentum int rho v and angular momentum int rho x x v about the
   /// origin (x = X + u), exact for the BB fields: sum_ij M_ij x_i x v_j.
@@ -141,14 +199,25 @@ class MechanicalSystem {
   void evaluate_damping(const Eigen::VectorXd& u, const Eigen::VectorXd* v, Eigen::VectorXd* out,
                         std::vector<double>* D);
 
+  /// u or v over all DOFs with the prescribed values at time() (u: up_, v: vp_).
+  Eigen::VectorXd with_prescribed(const Eigen::VectorXd& free, const Eigen::VectorXd& prescribed) const;
+
   std::shared_ptr<const Model> model_;
   MechanicalOptions options_;
+  std::vector<TimedLoad> loads_;
+  std::vector<double> breakpoints_;
+  double time_ = 0;
   Eigen::VectorXd f_ext_;
+  // Moving clamps: their displacement, velocity, acceleration at time_ (full
+  // length), and the couplings of the free rows to the full columns.
+  Eigen::VectorXd up_, vp_, ap_;
+  Eigen::SparseMatrix<double> M_fp_, K_fp_;  // K_fp_ for a linear material only
   CscMatrix M_;
   CscMatrix K_rest_;  // assembled only when needed: linear material or stiffness damping
   std::vector<double> damping_values_;  // D in the pattern (at the latest tangent when it rotates), or empty
   struct Rest;      // per-element rest data for the element-wise materials
   std::unique_ptr<Rest> rest_;
+  void couple_motion();  // builds M_fp_ and K_fp_
   std::vector<double> element_vectors_;  // scratch: 3N entries per element, gathered into global vectors
   MechanicalCounters counters_;
 };

@@ -119,6 +119,17 @@ Model make_model(TetMesh mesh, int degree, const MaterialSpec& material,
     if (hits == 0) {
       bad_input(source, "fixed[" + std::to_string(k) + "]", "the region contains no control point of the mesh");
     }
+    if (fixed[k].motion) {
+      const std::string key = "fixed[" + std::to_string(k) + "].motion";
+      if (!(fixed[k].components[0] && fixed[k].components[1] && fixed[k].components[2]))
+        bad_input(source, key, "a prescribed motion needs all three components clamped (components \"xyz\")");
+      if (!(fixed[k].motion->axis.norm() > 0) || !fixed[k].motion->axis.allFinite())
+        bad_input(source, key + ".rotation.axis", "expected a nonzero finite axis");
+      std::vector<int> nodes;
+      for (int n = 0; n < nn; ++n)
+        if (fixed[k].box.contains(m.space.rest_positions[n])) nodes.push_back(n);
+      m.motion.add(*fixed[k].motion, nodes);
+    }
   }
   m.dofs = make_dof_map(nn, clamped);
   build_pattern(m.space, m.dofs, m.pattern, m.scatter);

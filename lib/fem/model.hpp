@@ -36,6 +36,9 @@ struct Model {
   /// The material the model was built with (parameters per element are in
   /// `elements`); the mechanical system takes its constitutive model from it.
   MaterialSpec material;
+  /// The clamped control points that follow a prescribed motion (the
+  /// `fixed` entries with a motion); empty when every clamp holds still.
+  PrescribedMotion motion;
 
   int degree() const { return space.degree; }
   int num_free() const { return dofs.num_free; }
@@ -56,7 +59,8 @@ struct Model {
 /// range (`material.young`, `material.regions[2].poisson`, ...), a region's
 /// element index out of range or element set not resolved
 /// (`material.regions[k].elements`), a clamp
-/// whose region holds no control point (`fixed[k]`).
+/// whose region holds no control point (`fixed[k]`), a motion on a clamp of
+/// fewer than three components (`fixed[k].motion`).
 Model make_model(TetMesh mesh, int degree, const MaterialSpec& material,
                  const std::vector<FixedSpec>& fixed, const std::string& source = "make_model");
 

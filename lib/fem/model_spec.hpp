@@ -3,6 +3,7 @@
 // scene parser maps its JSON onto these; a library user fills them in code.
 #pragma once
 
+#include <bbfem/fem/prescribed_motion.hpp>
 #include <bbfem/materials/corotation.hpp>
 
 #include <Eigen/Core>
@@ -55,10 +56,12 @@ struct MaterialSpec {
 };
 
 /// Clamps the chosen displacement components of every control point whose
-/// rest position lies in the box.
+/// rest position lies in the box; with a motion (only when all three
+/// components are clamped), they follow it instead of staying at rest.
 struct FixedSpec {
   Box box;
   std::array<bool, 3> components = {true, true, true};
+  std::optional<MotionSpec> motion;
 };
 
 /// A total force spread as a uniform traction over the boundary faces that
@@ -66,6 +69,8 @@ struct FixedSpec {
 struct LoadSpec {
   Box box;
   Eigen::Vector3d total_force = Eigen::Vector3d::Zero();
+  /// The load at time t is scale(t) total_force (1 by default).
+  TimeFunction scale;
 };
 
 }  // namespace bbfem

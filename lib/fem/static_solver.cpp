@@ -29,6 +29,7 @@
 
 #include <bbfem/util/timer.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -47,7 +48,25 @@ class EquilibriumProblem final : public NewtonProblem {
   void use_system(MechanicalSystem& system) { system_ = &system; }
   void use_fixed(const CscMatrix& K) { fixed_ = &K; }
   void set_load(Eigen::VectorXd load) { load_ = std::move(load); }
+  /// The load factor b of the loads f_ext and of a prescribed motion.
+  void set_factor(double b, const Eigen::VectorXd& f_ext) {
+    set_load(b * f_ext);
+    if (system_ && system_->has_motion()) system_->set_static_motion(b);
+  }
   const Eigen::VectorXd& load() const { return load_; }
+  /// The size of the forces the full load brings: ||f_ext||, or with a
+  /// prescribed motion ||f(0) - f_ext|| at the full motion if larger (a
+  /// motion alone loads the body through its clamps).
+  double load_scale(const Eigen::VectorXd& f_ext) {
+    double scale = f_ext.norm();
+    if (system_ && system_->has_motion()) {
+      system_->set_static_motion(1.0);
+      Eigen::VectorXd f;
+      system_->internal_force(Eigen::VectorXd::Zero(system_->size()), f);
+      scale = std::max(scale, (f - f_ext).norm());
+    }
+    return scale;
+  }
 
   void residual(const Eigen::VectorXd& u, Eigen::VectorXd& g) override {
     force(u, g);
@@ -124,12 +143,12 @@ class LoadStepper {
  public:
   LoadStepper(EquilibriumProblem& problem, const Eigen::VectorXd& f_ext, const StaticOptions& options,
               StaticResult& result)
-      : problem_(problem), f_ext_(f_ext), options_(options), r_(result) {}
+      : problem_(problem), f_ext_(f_ext), options_(options), r_(result), load_(problem.load_scale(f_ext)) {}
 
   /// From the equilibrium at load factor a (in r_.u) to b, cut as needed.
   void advance(double a, double b, int depth) {
     const Eigen::VectorXd u0 = r_.u;
-    problem_.set_load(b * f_ext_);
+    problem_.set_factor(b, f_ext_);
     // The tolerance is relative to the full load, ||f(u) - b f_ext|| <= tol
     // ||f_ext||, in every increment, not to the increment's first residual:
     // a small increment must not ask for a residual below the force's
@@ -140,7 +159,7 @@ class LoadStepper {
     NewtonOptions newton_options = options_.newton;
     newton_options.step_tol = 0;
     problem_.residual(r_.u, g_);
-    const double g0 = g_.norm(), load = f_ext_.norm();
+    const double g0 = g_.norm(), load = load_;
     if (g0 > 0 && std::isfinite(g0) && load > 0) newton_options.tol = options_.newton.tol * load / g0;
     NewtonResult newton;
     try {
@@ -166,14 +185,14 @@ class LoadStepper {
   void fail(double a, double b, int depth, const Eigen::VectorXd& u0, const Error& cause) {
     r_.u = u0;
     if (depth >= options_.max_cuts) {
-      problem_.set_load(a * f_ext_);
+      problem_.set_factor(a, f_ext_);
       finish(problem_, r_);
       std::ostringstream s;
       s << "static: reached load factor " << a << " of 1: the load increment from " << a << " to " << b
         << " failed at the smallest increment 1/(" << options_.load_steps << " x 2^" << depth
         << ") (load_steps " << options_.load_steps << ", max_cuts " << options_.max_cuts << ") after "
         << r_.load_steps << " load steps, " << r_.load_step_cuts << " cuts and " << r_.newton_iterations
-        << " Newton iterations (target residual tol ||f_ext|| = " << options_.newton.tol * f_ext_.norm()
+        << " Newton iterations (target residual tol ||f_ext|| = " << options_.newton.tol * load_
         << "): " << cause.what();
       throw StaticSolveError(s.str(), r_);
     }
@@ -187,6 +206,7 @@ class LoadStepper {
   const Eigen::VectorXd& f_ext_;
   const StaticOptions& options_;
   StaticResult& r_;
+  double load_;  // the scale of the full load's forces (load_scale)
   Eigen::VectorXd g_;
 };
 
@@ -204,7 +224,10 @@ StaticResult solve_static(MechanicalSystem& system, LinearSolver& solver, const 
   solver.analyze(system.model().pattern, matrix_properties(system.model(), system.symmetric_tangent()));
   EquilibriumProblem problem(solver, r);
   problem.use_system(system);
-  const Eigen::VectorXd& f_ext = system.external_force();
+  // At the system's time: its loads, and a prescribed motion's displacement
+  // (scaled with the load factor), without inertial coupling.
+  if (system.has_motion()) system.set_static_motion(1.0);
+  const Eigen::VectorXd f_ext = system.external_force();
   if (system.is_linear()) {
     // K u = f in one solve: load steps would change nothing but the cost.
     NewtonOptions newton = options.newton;

@@ -89,8 +89,11 @@ class StaticSolveError : public SolverError {
   StaticResult result_;
 };
 
-/// Equilibrium of the system under its external force, from u (the rest
-/// shape when empty), by load stepping (see the top of this file). The
+/// Equilibrium of the system under its external force at its time(), from
+/// u (the rest shape when empty), by load stepping (see the top of this
+/// file). A prescribed motion is applied as its displacement at time(),
+/// scaled with the load factor (no inertial or damping coupling); the system
+/// is left in that static state (set_time restores the dynamic one). The
 /// solver analyses the pattern here. Throws InputError for options out of
 /// range and StaticSolveError when an increment fails at the smallest
 /// increment size.

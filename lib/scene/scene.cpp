@@ -418,6 +418,58 @@ MaterialSpec read_material(const Reader& r, const MeshSpec& mesh) {
   return m;
 }
 
+// A piecewise-linear function of time: [[t0, s0], [t1, s1], ...] with
+// strictly increasing times, or one number (a constant).
+std::vector<std::vector<double>> read_points(const json& v, const Where& at, std::size_t width,
+                                             const char* form) {
+  if (!v.is_array() || v.empty()) at.fail(std::string("expected an array of points ") + form + ", got " + describe(v));
+  std::vector<std::vector<double>> points;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Where p = at.index(i);
+    if (!v[i].is_array() || v[i].size() != width) p.fail(std::string("expected a point ") + form + ", got " + describe(v[i]));
+    std::vector<double> x;
+    for (std::size_t c = 0; c < width; ++c) x.push_back(read_number(v[i][c], p.index(c), any_number));
+    if (i > 0 && !(x[0] > points.back()[0]))
+      p.fail("the times must increase strictly, got t = " + format_number(x[0]) + " after t = " +
+             format_number(points.back()[0]));
+    points.push_back(std::move(x));
+  }
+  return points;
+}
+
+TimeFunction read_time_function(const json& v, const Where& at) {
+  if (v.is_number()) return TimeFunction::constant(read_number(v, at, any_number));
+  std::vector<std::array<double, 2>> points;
+  for (const auto& p : read_points(v, at, 2, "[t, s]")) points.push_back({p[0], p[1]});
+  return TimeFunction(points);
+}
+
+MotionSpec read_motion(const Reader& r) {
+  r.allow_only({"translation", "rotation"});
+  if (!r.has("translation") && !r.has("rotation")) r.at().fail("expected \"translation\" and/or \"rotation\"");
+  MotionSpec m;
+  if (r.has("translation")) {
+    std::vector<std::array<double, 4>> points;
+    for (const auto& p : read_points(r["translation"], r.at().key("translation"), 4, "[t, x, y, z]"))
+      points.push_back({p[0], p[1], p[2], p[3]});
+    m.translation = translation_path(points, "translation");
+  }
+  if (r.has("rotation")) {
+    const Reader rot = r.object("rotation");
+    rot.allow_only({"axis", "center", "angle"});
+    rot.require("axis");
+    rot.require("angle");
+    rot.vec3("axis", m.axis);
+    if (!(m.axis.norm() > 0)) rot.at().key("axis").fail("must not be the zero vector");
+    rot.vec3("center", m.center);
+    std::vector<std::array<double, 2>> points;
+    for (const auto& p : read_points(rot["angle"], rot.at().key("angle"), 2, "[t, angle in radians]"))
+      points.push_back({p[0], p[1]});
+    m.angle = TimeFunction(points);
+  }
+  return m;
+}
+
 std::array<bool, 3> read_components(const json& v, const Where& at) {
   const std::string s = read_string(v, at);
   const std::string axes = "xyz";
@@ -616,7 +668,7 @@ CompareSpec read_compare(const Reader& r) {
 
 Scene read_scene(const json& root, const std::string& source, const std::string& base_dir) {
   const Reader top(root, Where(source, ""));
-  top.allow_only({"mesh", "degree", "material", "damping", "gravity", "fixed", "loads", "initial",
+  top.allow_only({"mesh", "degree", "material", "damping", "gravity", "gravity_scale", "fixed", "loads", "initial",
                   "integrator", "time", "probes", "output", "compare"});
   Scene s;
   s.source = source;
@@ -631,19 +683,26 @@ Scene read_scene(const json& root, const std::string& source, const std::string&
     d.number("stiffness", s.damping_stiffness, non_negative);
   }
   top.vec3("gravity", s.gravity);
+  if (top.has("gravity_scale")) s.gravity_scale = read_time_function(top["gravity_scale"], top.at().key("gravity_scale"));
   for (const Reader& e : top.objects("fixed")) {
-    e.allow_only({"box", "components"});
+    e.allow_only({"box", "components", "motion"});
     FixedSpec f;
     f.box = read_box(e);
     if (e.has("components")) f.components = read_components(e["components"], e.at().key("components"));
+    if (e.has("motion")) {
+      if (!(f.components[0] && f.components[1] && f.components[2]))
+        e.at().key("motion").fail("a prescribed motion needs all three components clamped (components \"xyz\")");
+      f.motion = read_motion(e.object("motion"));
+    }
     s.fixed.push_back(f);
   }
   for (const Reader& e : top.objects("loads")) {
-    e.allow_only({"box", "total_force"});
+    e.allow_only({"box", "total_force", "scale"});
     LoadSpec l;
     l.box = read_box(e);
     e.require("total_force");
     e.vec3("total_force", l.total_force);
+    if (e.has("scale")) l.scale = read_time_function(e["scale"], e.at().key("scale"));
     s.loads.push_back(l);
   }
   if (top.has("initial")) read_initial(top.object("initial"), s.initial);

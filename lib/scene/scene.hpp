@@ -137,6 +137,7 @@ struct Scene {
   double damping_mass = 0;       // damping.mass (alpha of D = alpha M + beta K)
   double damping_stiffness = 0;  // damping.stiffness (beta)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+  TimeFunction gravity_scale;  // gravity at time t is gravity_scale(t) gravity (1 by default)
   std::vector<FixedSpec> fixed;
   std::vector<LoadSpec> loads;
   InitialSpec initial;
