@@ -86,7 +86,10 @@ void Adapter::start_segment(double t, bool first) {
   segment_end_ = next_breakpoint(t);
   at_time(t);
   start(t, first);
+  // A stop time survives a re-initialisation (and SUNDIALS 6.4 cannot
+  // clear one): past the last breakpoint, one beyond any time.
   if (std::isfinite(segment_end_)) set_stop_time(segment_end_);
+  else if (!system.breakpoints().empty()) set_stop_time(std::numeric_limits<double>::max());
 }
 
 void Adapter::forces(double t, const double* y_data) {
@@ -197,7 +200,16 @@ void Adapter::step_with_dissipation(double t_out, double* t_reached) {
     double t_step = 0;
     solve(t_out, true, &t_step);
   }
+  if (t_out == segment_end_ && stopped_at(t_out)) {
+    dense_at(t_out, y.get());  // at the stop time: a normal-mode call there is refused
+    *t_reached = t_out;
+    return;
+  }
   solve(t_out, false, t_reached);
+}
+
+bool Adapter::stopped_at(double t) const {
+  return started_ && current_time() >= t - 1e-12 * std::max(1.0, std::abs(t));
 }
 
 void Adapter::step_to(State& state, double t_out) {
@@ -241,6 +253,14 @@ void Adapter::step_to(State& state, double t_out) {
         const double target = std::min(t_out, segment_end_);
         if (system.has_damping()) {
           step_with_dissipation(target, &t_reached);
+        } else if (target == segment_end_ && stopped_at(target)) {
+          // An earlier call stepped onto this stop time already (returning
+          // an earlier t_out from the interpolant), and a solve call there
+          // is refused: y at it is the interpolant's value at t_n.
+          const int flag = dense(target, y.get());
+          guard.rethrow_if_any();
+          if (flag < 0) fail(dense_function(), flag);
+          t_reached = target;
         } else {
           solve(target, false, &t_reached);  // steps past t_out (not past a stop time) and interpolates y(t_out)
         }

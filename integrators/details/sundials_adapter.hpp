@@ -140,6 +140,8 @@ class Adapter {
   void solve(double t_out, bool one_step, double* t_reached);
   void step_with_dissipation(double t_out, double* t_reached);
 
+  /// Whether the integrator's internal time has reached t (a stop time).
+  bool stopped_at(double t) const;
   /// The first breakpoint of the system after t (infinity when none).
   double next_breakpoint(double t) const;
   /// (Re)starts at t from y: the segment up to the next breakpoint, its stop time.
