@@ -405,7 +405,7 @@ std::string integrator(const std::string& method, const std::string& members) {
 const Malformed kMalformed[] = {
     // top level and JSON syntax
     {"unknown_top_key", with(R"("frobnicate": 1)"),
-     "a.json: frobnicate: unknown key (expected one of mesh, degree, material, damping, gravity, fixed, "
+     "a.json: frobnicate: unknown key (expected one of mesh, degree, material, damping, gravity, gravity_scale, fixed, "
      "loads, initial, integrator, time, probes, output, compare)"},
     {"top_not_object", "[1, 2]", "a.json: expected a JSON object at the top level, got an array of 2 elements"},
     {"syntax_trailing_comma", "{\n  \"mesh\": {\"box\": {}},\n  \"degree\": 2,\n}",
