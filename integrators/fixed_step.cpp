@@ -78,10 +78,11 @@ void FixedStepIntegrator::step_to(State& state, double t_out) {
   if (!continues) {
     if (started_) ++restarts_;
   }
-  if (!continues || resume_) {
+  if (!continues || (resume_ && !clock_restored_)) {
     t_start_ = state.t;
     steps_since_start_ = 0;
   }
+  clock_restored_ = false;
   if (!continues) start(state);
   started_ = true;
   resume_ = false;
@@ -99,6 +100,12 @@ void FixedStepIntegrator::step_to(State& state, double t_out) {
     state.t = t_start_ + steps_since_start_ * dt_;
   }
   last_ = state;
+}
+
+void FixedStepIntegrator::restore_clock(double t_start, long steps_since_start) {
+  t_start_ = t_start;
+  steps_since_start_ = steps_since_start;
+  clock_restored_ = true;
 }
 
 void FixedStepIntegrator::restore_private_state(const Eigen::VectorXd& private_state) {

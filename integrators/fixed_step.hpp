@@ -55,6 +55,14 @@ class FixedStepIntegrator : public TimeIntegrator {
   IntegratorSummary summary() const final;
   void restore_private_state(const Eigen::VectorXd& private_state) final;
 
+  /// The clock of step_to: the time of the latest (re)start and the nominal
+  /// steps since. A checkpoint keeps it, and restore_clock after
+  /// restore_private_state continues on the same step times bit for bit
+  /// (the loads' time functions and a moving clamp are evaluated at them).
+  double clock_start() const { return t_start_; }
+  long clock_steps() const { return steps_since_start_; }
+  void restore_clock(double t_start, long steps_since_start);
+
   double dt() const { return dt_; }
   const StepControl& step_control() const { return control_; }
 
@@ -104,6 +112,7 @@ class FixedStepIntegrator : public TimeIntegrator {
   long restarts_ = 0;
   bool started_ = false;
   bool resume_ = false;  // restore_private_state: the next step_to continues
+  bool clock_restored_ = false;  // restore_clock: the resumed step_to keeps the clock
 };
 
 }  // namespace bbfem

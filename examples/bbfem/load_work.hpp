@@ -1,11 +1,12 @@
 // The work of loads that vary in time, for energy.csv. A load s(t) F does
-// the work int s F.v dt = s F.u - int s' F.u dt (by parts, u(0) = 0 taken
-// from the rest shape as energy.csv's other terms are). The first term is
-// exact at every output time; the second, zero for constant scales (so
-// constant loads keep their exact work), is integrated here between output
-// times by the trapezoid rule on F.u, with s' constant between the kinks
-// (each output interval split at them): second order in output_every, so
-// `total` of a scene with ramped loads is conserved to that accuracy.
+// the work int s F.v dt = s F.u - int s' F.u dt (by parts, from the rest
+// shape as energy.csv's other terms). The first term is exact at every
+// output time; the second, zero for constant scales (so constant loads keep
+// their exact work), is integrated here between output times with s'
+// constant between kinks (each output interval split at them) and g = F.u
+// the cubic Hermite interpolant of its values and rates g' = F.v at the two
+// output times: exact for cubic g (a load ramped in from rest starts as
+// g ~ t^3), fourth order in output_every otherwise.
 #pragma once
 
 #include "scene_setup.hpp"
@@ -22,9 +23,10 @@ class LoadWork {
  public:
   explicit LoadWork(const Problem& problem);
 
-  /// Adds the interval from the previous sample to t, u_full the
-  /// displacement over all DOFs at t (the first call only samples).
-  void sample(double t, const Eigen::VectorXd& u_full);
+  /// Adds the interval from the previous sample to t, u_full and v_full
+  /// the displacement and velocity over all DOFs at t (the first call only
+  /// samples).
+  void sample(double t, const Eigen::VectorXd& u_full, const Eigen::VectorXd& v_full);
   /// int_0^t sum_j s_j' F_j.u dt over gravity and the face loads so far.
   double correction() const { return correction_; }
 
@@ -40,7 +42,7 @@ class LoadWork {
   std::vector<Term> terms_;  // only those with a scale that varies
   bool started_ = false;
   double t_ = 0;
-  std::vector<double> g_;  // F_j.u at t_
+  std::vector<double> g_, rate_;  // F_j.u and F_j.v at t_
   double correction_ = 0;
 };
 

@@ -123,6 +123,10 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
   if (resuming) {
     state = State{resumed.t, resumed.u, resumed.v};
     stepper->restore_private_state(resumed.private_state);  // continue, not start afresh
+    // A fixed-step scheme's step times as the uninterrupted run's, bit for bit.
+    if (auto* clocked = dynamic_cast<FixedStepIntegrator*>(stepper.get());
+        clocked && resumed.reals.count("clock.start") && resumed.integers.count("clock.steps"))
+      clocked->restore_clock(resumed.reals.at("clock.start"), static_cast<long>(resumed.integers.at("clock.steps")));
   }
   const Eigen::VectorXd& u = state.u;
   const Eigen::VectorXd& v = state.v;
@@ -160,7 +164,7 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
     system.set_time(t, Side::before);
     const Eigen::VectorXd u_full = system.full_displacement(t, u),
                           v_full = system.full_velocity(t, v, Side::before);
-    load_work.sample(t, u_full);
+    load_work.sample(t, u_full, v_full);
     const EnergyRow energy = energies(t, problem, system, *stepper, dissipated_before, u, v, u_full, load_work);
     out.record(t, u_full, v_full, energy, system.momentum(u, v));
     const IntegratorSummary st = stepper->summary();
@@ -245,6 +249,10 @@ int run_dynamic(const Problem& problem, const std::string& out_dir, const RunCon
     c.reals["divergence.total0"] = divergence.total0();
     c.reals["divergence.reference"] = divergence.reference();
     load_work.save(c.reals);
+    if (const auto* clocked = dynamic_cast<const FixedStepIntegrator*>(stepper.get())) {
+      c.reals["clock.start"] = clocked->clock_start();
+      c.integers["clock.steps"] = clocked->clock_steps();
+    }
     c.texts["method"] = stepper->method();
     c.texts["settings"] = settings.dump();
     out.save(c);
