@@ -109,24 +109,29 @@ std::vector<std::map<std::string, double>> read_csv(const fs::path& p) {
   return rows;
 }
 
-// The twisted bar, 1 x 0.02 x 0.02 m, corotational P2 (40 x 2 x 2 cells),
-// E = 1 MPa, nu = 0.3: the end x = 1 turned by a(t) from 0 to 2 pi over 1 s
-// about the bar's axis, mass damping, held to t = 1.4 s. At rest the twist
-// must be uniform: a probe on the side face at x turned by 2 pi x (mid
-// section: pi), and the elastic energy Saint-Venant's
+// The twisted bar of examples/scenes/twisted_bar.json, 1 x 0.02 x 0.02 m,
+// corotational P2, E = 1 MPa, nu = 0.3: the end x = 1 turned by a(t) from 0
+// to 2 pi over 1 s about the bar's axis, mass damping, held to t = 1.4 s;
+// here on 20 x 2 x 2 cells (the shipped 40 x 2 x 2 costs 7x more; its
+// numbers are in the README). At rest the twist must be uniform, a probe on
+// the side face at x turned by 2 pi x / L (mid-section: pi), and the elastic
+// energy Saint-Venant's
 //   E = G J (2 pi / L)^2 L / 2,  J = 0.1406 a^4 (square section, Timoshenko
 // & Goodier, Theory of Elasticity, sec. 109: k1 = 0.141).
 // Tolerances from this mesh, measured: a 0.01 rad twist of the linear
-// material (one static solve, run here too) is 4.5% stiffer than
+// material on it (one static solve, run here too) is 6.7% stiffer than
 // Saint-Venant (the 2 x 2 section's warping resolution and the clamped ends'
-// warping restraint, -> 1.5% on finer sections); 2 pi adds the
-// corotational elements' own error (each turns by 9 degrees along its
-// length) and the geometric stiffening of the helical fibres with clamped
-// ends (E/G (theta' r)^2 / 4 ~ 0.3%), so the energy must lie within 12% above
-// Saint-Venant and no lower; the angle within 0.05 rad of 2 pi x.
+// warping restraint; 2.1% on 40 x 4 x 4 cells); the full turn adds the
+// corotational elements' own error, each element turning by 18 degrees along
+// its length (+5.6% here, +~0% on 40 x 2 x 2 cells, where the full turn's
+// energy is 1.045 x Saint-Venant against 1.053 for the linear twist), and
+// the helical fibres' stretch between clamped ends (E/G (theta' r)^2 / 4 ~
+// 0.3%). So: the energy above Saint-Venant and within 15%; the angles
+// within 0.1 rad of the uniform twist (measured 0.067; 0.010 on 40 x 2 x 2).
 TEST(CliMotion, TwistedBarMatchesSaintVenantTorsion) {
   const fs::path dir = bbfem_test::scratch_dir("cli_motion");
-  const Result r = bbfem(dir, {"run", kScenes + "twisted_bar.json", "--out", "out"});
+  const std::string cells = "mesh.box.cells=[20,2,2]";
+  const Result r = bbfem(dir, {"run", kScenes + "twisted_bar.json", "--out", "out", "--set", cells});
   ASSERT_EQ(r.status, 0) << r.err;
   const double pi = std::acos(-1.0), a = 0.02, L = 1.0, G = 1e6 / (2 * 1.3);
   const double saint_venant = G * 0.1406 * std::pow(a, 4) * std::pow(2 * pi / L, 2) * L / 2;
@@ -136,7 +141,7 @@ TEST(CliMotion, TwistedBarMatchesSaintVenantTorsion) {
   std::printf("twisted bar: elastic energy %.6g J, Saint-Venant %.6g J, ratio %.4f\n", elastic, saint_venant,
               elastic / saint_venant);
   EXPECT_GT(elastic, saint_venant);
-  EXPECT_LT(elastic, 1.12 * saint_venant);
+  EXPECT_LT(elastic, 1.15 * saint_venant);
   EXPECT_LT(energy.back().at("kinetic"), 1e-4 * elastic);  // at rest
   // Probes on the face y = a at mid-height: the angle of the offset from the axis.
   const double t_end = energy.back().at("t");
@@ -151,11 +156,12 @@ TEST(CliMotion, TwistedBarMatchesSaintVenantTorsion) {
   }
   std::printf("twisted bar: mid-section angle %.4f (pi = %.4f), worst |angle - 2 pi x / L| = %.4f rad\n", middle, pi,
               worst);
-  EXPECT_NEAR(middle, pi, 0.05);
-  EXPECT_LT(worst, 0.05);
+  EXPECT_NEAR(middle, pi, 0.1);
+  EXPECT_LT(worst, 0.1);
 
   // The same mesh's linear torsion stiffness, for the bound above.
-  const Result lin = bbfem(dir, {"run", kScenes + "twisted_bar.json", "--out", "lin", "--set", "material.model=linear",
+  const Result lin = bbfem(dir, {"run", kScenes + "twisted_bar.json", "--out", "lin", "--set", cells, "--set",
+                                 "material.model=linear",
                                  "--set", "integrator.method=static", "--set", "damping=null", "--set",
                                  "fixed[1].motion.rotation.angle=[[0,0],[1,0.01]]", "--set", "time.end=1"});
   ASSERT_EQ(lin.status, 0) << lin.err;
@@ -163,7 +169,8 @@ TEST(CliMotion, TwistedBarMatchesSaintVenantTorsion) {
   const double ratio = small / (saint_venant * std::pow(0.01 / (2 * pi), 2));
   std::printf("twisted bar: linear 0.01 rad twist energy / Saint-Venant = %.4f\n", ratio);
   EXPECT_GT(ratio, 1.0);
-  EXPECT_LT(ratio, 1.06);
+  EXPECT_LT(ratio, 1.08);
+  EXPECT_LT(elastic / saint_venant, ratio + 0.07);  // the full turn's own error, above
   fs::remove_all(dir);
 }
 
