@@ -238,6 +238,7 @@ TEST(TimeLoads, SlowLoadRampEndsAtTheStaticAnswer) {
     integrator->step_to(s, 0.5);
     integrator->step_to(s, 0.9);
     EXPECT_LT((s.u - u_static).norm(), 5e-3 * u_static.norm());
+    std::printf("%s: |u - u_static| / |u_static| = %.2e\n", m.name.c_str(), (s.u - u_static).norm() / u_static.norm());
   }
 }
 
@@ -306,6 +307,8 @@ TEST(Motion, RotatingClampFromTheStartIsConsistentInEveryIntegrator) {
     ends.push_back(system.full_displacement(0.3, s.u));
   }
   const Eigen::VectorXd& ida = ends[3];
+  for (std::size_t k = 0; k < ends.size(); ++k)
+    std::printf("%s: |u - u_ida| / |u_ida| = %.2e\n", methods[k].name.c_str(), (ends[k] - ida).norm() / ida.norm());
   EXPECT_LT((ends[4] - ida).norm(), 1e-4 * ida.norm()) << "arkode";
   for (int k = 0; k < 3; ++k) EXPECT_LT((ends[k] - ida).norm(), 3e-2 * ida.norm()) << methods[k].name;
 }
