@@ -310,7 +310,9 @@ TEST(Motion, RotatingClampFromTheStartIsConsistentInEveryIntegrator) {
   for (std::size_t k = 0; k < ends.size(); ++k)
     std::printf("%s: |u - u_ida| / |u_ida| = %.2e\n", methods[k].name.c_str(), (ends[k] - ida).norm() / ida.norm());
   EXPECT_LT((ends[4] - ida).norm(), 1e-4 * ida.norm()) << "arkode";
-  for (int k = 0; k < 3; ++k) EXPECT_LT((ends[k] - ida).norm(), 3e-2 * ida.norm()) << methods[k].name;
+  // Implicit Euler's first-order error at dt = 1e-3 is 2e-3 here (its
+  // numerical damping of the impulsive start), generalized-alpha's 5e-5.
+  for (int k = 0; k < 3; ++k) EXPECT_LT((ends[k] - ida).norm(), 1e-2 * ida.norm()) << methods[k].name;
 }
 
 // The static solve of a clamp moved to its place at the system's time: for a
