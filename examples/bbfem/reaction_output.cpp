@@ -4,15 +4,12 @@
 
 namespace bbfem::cli {
 
-Eigen::VectorXd full_external_load(const Problem& p, double /*t: the loads are constant in time*/, double scale) {
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(p.model->space.num_control_points()));
-  if (p.gravity_force.size()) f += scale * p.gravity_force;
-  if (p.traction_force.size()) f += scale * p.traction_force;
-  return f;
+Eigen::VectorXd full_external_load(const Problem& p, double t, double scale) {
+  return scale * external_load_full(p, t);
 }
 
 ReactionOutput::ReactionOutput(const Problem& problem, const MechanicalSystem& system)
-    : problem_(problem), reactions_(system, problem.scene.fixed) {}
+    : problem_(problem), system_(system), reactions_(system, problem.scene.fixed) {}
 
 std::vector<Eigen::Vector3d> ReactionOutput::dynamic(double t, const Eigen::VectorXd& u_full,
                                                      const Eigen::VectorXd& v_full) {
@@ -23,8 +20,10 @@ std::vector<Eigen::Vector3d> ReactionOutput::dynamic(double t, const Eigen::Vect
     return std::vector<Eigen::Vector3d>(reactions_.num_entries(),
                                         Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
   const Eigen::VectorXd f = full_external_load(problem_, t);
-  // The clamped entries: the supports' acceleration (at rest: zero).
-  Eigen::VectorXd a_full = Eigen::VectorXd::Zero(u_full.size());
+  // The clamped entries: the supports' acceleration (zero at a fixed clamp;
+  // at a kink of a motion, the slope before it, as the recorded velocity).
+  Eigen::VectorXd a_full =
+      system_.full_acceleration(t, Eigen::VectorXd::Zero(system_.size()), Side::before);
   reactions_.free_acceleration(u_full, v_full, a_full, f);
   return reactions_.forces(u_full, v_full, a_full, f);
 }

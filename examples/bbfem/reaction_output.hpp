@@ -13,8 +13,8 @@
 
 namespace bbfem::cli {
 
-/// The external load over ALL DOFs at time t (gravity and face loads:
-/// constant in time), `scale` times.
+/// The external load over ALL DOFs at time t (gravity and face loads, with
+/// their time functions), `scale` times.
 Eigen::VectorXd full_external_load(const Problem& problem, double t, double scale = 1.0);
 
 class ReactionOutput {
@@ -28,6 +28,7 @@ class ReactionOutput {
 
  private:
   const Problem& problem_;
+  const MechanicalSystem& system_;
   ReactionForces reactions_;
 };
 
