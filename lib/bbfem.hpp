@@ -28,10 +28,12 @@
 #include <bbfem/fem/model.hpp>
 #include <bbfem/fem/model_spec.hpp>
 #include <bbfem/fem/parallel_assembly.hpp>
+#include <bbfem/fem/prescribed_motion.hpp>
 #include <bbfem/fem/probe.hpp>
 #include <bbfem/fem/reactions.hpp>
 #include <bbfem/fem/static_solver.hpp>
 #include <bbfem/fem/stress.hpp>
+#include <bbfem/fem/time_function.hpp>
 #include <bbfem/io/atomic_file.hpp>
 #include <bbfem/io/checkpoint.hpp>
 #include <bbfem/io/vtu_writer.hpp>
