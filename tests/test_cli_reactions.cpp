@@ -162,4 +162,40 @@ TEST_F(CliReactions, FramesCarryStressVonMisesAndPrincipalStrainAsPointAndCellDa
   EXPECT_GE(e2, e3);
 }
 
+// A clamp that moves: a 0.2 m bar whose inner end (x in [0.1, 0.12]) is
+// turned about the z axis through the origin at omega = 10 rad/s from t = 0,
+// its bending transient taken out by (rigid-blind) stiffness damping. Once
+// it spins rigidly, the support must supply the whole centripetal force,
+// R = -m omega^2 r_cm (r_cm at 0.2 m, turned by omega t): the clamped
+// control points' own prescribed acceleration is part of it (about a tenth
+// of the mass sits in the clamp, so leaving it out is 5 % off). The
+// centrifugal stretch of the bar (strain about rho omega^2 L^2 / E = 4e-4)
+// moves r_cm by about 1e-4; the transient left at t = 0.9-1 s was 0.2 %.
+TEST_F(CliReactions, AMovingClampSuppliesTheCentripetalForceOfTheSpinningBar) {
+  const std::string text = R"({
+  "mesh": {"box": {"size": [0.2, 0.02, 0.02], "cells": [10, 1, 1], "origin": [0.1, -0.01, -0.01]}},
+  "material": {"model": "corotational", "young": 1e7, "poisson": 0.3, "density": 1000},
+  "damping": {"stiffness": 0.01},
+  "fixed": [{"box": {"min": [0.099, -1, -1], "max": [0.1201, 1, 1]},
+             "motion": {"rotation": {"axis": [0, 0, 1], "center": [0, 0, 0], "angle": [[0, 0], [10, 100]]}}}],
+  "integrator": {"method": "ida", "rtol": 1e-6, "atol": 1e-9},
+  "time": {"end": 1.0, "output_every": 0.05}
+})";
+  ASSERT_EQ(run(text, "out"), 0) << slurp(dir_ / "stderr.txt");
+  std::string header;
+  const std::vector<Row> rows = read_reactions(dir_ / "out" / "reactions.csv", header);
+  ASSERT_EQ(rows.size(), 21u);
+  const double omega = 10, m = 1000 * 0.2 * 0.02 * 0.02, r_cm = 0.2;
+  const double expected = m * omega * omega * r_cm;  // 1.6 N
+  for (std::size_t k = rows.size() - 3; k < rows.size(); ++k) {
+    const Row& r = rows[k];
+    SCOPED_TRACE("t = " + std::to_string(r.t));
+    const double a = omega * r.t;
+    // Towards the axis: -(cos a, sin a) times the magnitude.
+    EXPECT_NEAR(r.f[0], -expected * std::cos(a), 0.01 * expected);
+    EXPECT_NEAR(r.f[1], -expected * std::sin(a), 0.01 * expected);
+    EXPECT_NEAR(r.f[2], 0.0, 1e-3 * expected);
+  }
+}
+
 }  // namespace
