@@ -9,7 +9,11 @@
 #include <bbfem/mesh/tet_mesh.hpp>
 #include <bbfem/util/error.hpp>
 
+#include "test_support.hpp"
+
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -27,12 +31,7 @@ using testing::gravity;
 using testing::material;
 using testing::wall;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bbfem_test_checkpoint_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return bbfem_test::process_dir("bbfem_test_checkpoint_" + name); }
 
 std::string read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -6,6 +6,8 @@
 // values within their tolerance). Truncated and bit-flipped checkpoints are
 // refused, naming the file and the reason, and the previous valid one is
 // used; a checkpoint of another scene is refused and nothing is changed.
+#include "test_support.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -34,12 +36,7 @@ namespace fs = std::filesystem;
 
 constexpr int kInterrupted = 3;  // README: the status of a run stopped by SIGINT / SIGTERM
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bbfem_test_cli_checkpoint_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return bbfem_test::process_dir("bbfem_test_cli_checkpoint_" + name); }
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -15,6 +15,8 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace bbfem_test {
 
@@ -24,6 +26,34 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// A folder <temp>/<name>_<pid> of this test program, emptied. The process
+/// id keeps two runs on one machine (two build trees, or ctest -j) from
+/// sharing, and removing, each other's folders. Every such folder is removed
+/// when the program ends with all its tests passed, and kept to look at
+/// otherwise.
+inline std::filesystem::path process_dir(const std::string& name) {
+  struct Cleanup : ::testing::Environment {
+    std::vector<std::filesystem::path> dirs;
+    void TearDown() override {
+      if (!::testing::UnitTest::GetInstance()->Passed()) return;
+      for (const auto& d : dirs) {
+        std::error_code ec;
+        std::filesystem::remove_all(d, ec);
+      }
+    }
+  };
+  static Cleanup* cleanup = [] {
+    auto* c = new Cleanup;
+    ::testing::AddGlobalTestEnvironment(c);  // gtest owns it and tears it down after the last test
+    return c;
+  }();
+  const auto dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  cleanup->dirs.push_back(dir);
+  return dir;
 }
 
 /// The scratch folder of the running test:
