@@ -5,6 +5,7 @@
 // its final place, in every integrator; the scene keys' errors; a run with a
 // ramped load and a moving clamp stopped by SIGTERM and resumed, which must
 // continue to the uninterrupted run's files byte for byte.
+#include "cli_process.hpp"
 #include "test_support.hpp"
 
 #include <nlohmann/json.hpp>
@@ -36,51 +37,8 @@ using bbfem_test::slurp;
 
 const std::string kScenes = BBFEM_SOURCE_DIR "/examples/scenes/";
 
-struct Result {
-  int status = -1;  // exit status, or -signal
-  double seconds = 0;
-  std::string err;
-};
-
-/// Runs `bbfem args...` in dir; with kill_after > 0, sends SIGTERM that many
-/// seconds after the run has opened its outputs.
-Result bbfem(const fs::path& dir, const std::vector<std::string>& args, double kill_after = 0) {
-  const auto start = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(127);
-    const int out = open("stdout.txt", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = open("stderr.txt", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(out, 1);
-    dup2(err, 2);
-    std::vector<std::string> all = {BBFEM_BIN_DIR "/bbfem"};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  Result r;
-  if (pid < 0) return r;
-  if (kill_after > 0) {
-    const auto out = std::find(args.begin(), args.end(), std::string("--out"));
-    if (out != args.end() && out + 1 != args.end()) {
-      const fs::path energy = dir / *(out + 1) / "energy.csv";
-      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-      while (!fs::exists(energy) && std::chrono::steady_clock::now() < give_up)
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    std::this_thread::sleep_for(std::chrono::duration<double>(kill_after));
-    kill(pid, SIGTERM);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-  r.err = slurp(dir / "stderr.txt");
-  return r;
-}
+using bbfem_test::Result;
+using bbfem_test::bbfem;  // SIGTERM after kill_after seconds of output
 
 /// Rows of a CSV by column name (a probe name column as NaN).
 std::vector<std::map<std::string, double>> read_csv(const fs::path& p) {
